@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(wovenform VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the solvers are useless in Debug for real scenes.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(WovenformLibrary)
+
+option(WOVENFORM_TESTS "Build the tests" ON)
+option(WOVENFORM_BENCHMARKS "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(SuiteSparse REQUIRED)
+find_package(Gmsh REQUIRED)
+
+# One warning set for every target of the project.
+add_library(wovenform_warnings INTERFACE)
+target_compile_options(wovenform_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wno-unused-parameter)
+
+# The source tree root is the include root: #include "common/table1d.hpp".
+add_library(wovenform_includes INTERFACE)
+target_include_directories(wovenform_includes INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(wovenform_includes INTERFACE
+  WOVENFORM_VERSION="${PROJECT_VERSION}"
+  WOVENFORM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_subdirectory(common)
+add_subdirectory(meso)
+add_subdirectory(macro)
+add_subdirectory(pipelines)
+
+if(WOVENFORM_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,18 @@
+# Finds the gmsh C++ API (Debian 12 libgmsh-dev ships no CMake config). Defines Gmsh::Gmsh.
+find_path(Gmsh_INCLUDE_DIR gmsh.h)
+find_library(Gmsh_LIBRARY gmsh)
+if(Gmsh_INCLUDE_DIR AND EXISTS ${Gmsh_INCLUDE_DIR}/gmsh.h)
+  file(STRINGS ${Gmsh_INCLUDE_DIR}/gmsh.h _maj REGEX "#define GMSH_API_VERSION_MAJOR")
+  file(STRINGS ${Gmsh_INCLUDE_DIR}/gmsh.h _min REGEX "#define GMSH_API_VERSION_MINOR")
+  string(REGEX MATCH "[0-9]+" _maj "${_maj}")
+  string(REGEX MATCH "[0-9]+" _min "${_min}")
+  set(Gmsh_VERSION "${_maj}.${_min}")
+endif()
+include(FindPackageHandleStandardArgs)
+find_package_handle_standard_args(Gmsh REQUIRED_VARS Gmsh_LIBRARY Gmsh_INCLUDE_DIR VERSION_VAR Gmsh_VERSION)
+if(Gmsh_FOUND AND NOT TARGET Gmsh::Gmsh)
+  add_library(Gmsh::Gmsh UNKNOWN IMPORTED)
+  set_target_properties(Gmsh::Gmsh PROPERTIES IMPORTED_LOCATION ${Gmsh_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${Gmsh_INCLUDE_DIR})
+endif()
+mark_as_advanced(Gmsh_INCLUDE_DIR Gmsh_LIBRARY)

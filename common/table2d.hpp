@@ -1,0 +1,52 @@
+#pragma once
+/// z(x, y) on a uniform grid, bilinear interpolation, the same outside policy on both axes.
+#include <string>
+#include <vector>
+
+#include "common/table1d.hpp"
+
+namespace wovenform::common {
+
+class Table2D {
+ public:
+  Table2D() = default;
+  /// z is row-major: z[i*ny + j] = z(x0 + i*dx, y0 + j*dy). Throws InputError naming `what`.
+  Table2D(double x0, double dx, int nx, double y0, double dy, int ny, std::vector<double> z,
+          Outside below, Outside above, std::string what = "table");
+
+  double operator()(double x, double y) const;
+  /// Partial derivative dz/dx (cell-wise constant in x, bilinear in y).
+  double slope_x(double x, double y) const;
+  double slope_y(double x, double y) const;
+  /// max over cells of |dz/dx| (for stable time steps).
+  double max_abs_slope_x() const;
+  double max_abs_slope_y() const;
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double x0() const { return x0_; }
+  double dx() const { return dx_; }
+  double y0() const { return y0_; }
+  double dy() const { return dy_; }
+  std::vector<double> grid_x() const;
+  std::vector<double> grid_y() const;
+  const std::vector<double>& values() const { return z_; }
+  double at(int i, int j) const { return z_[static_cast<std::size_t>(i * ny_ + j)]; }
+  Outside below() const { return below_; }
+  Outside above() const { return above_; }
+
+ private:
+  /// Cell index and local coordinate (outside [0,1] only when extrapolating linearly).
+  struct Loc {
+    int i;
+    double t;
+  };
+  Loc loc(double v, double v0, double inv_d, int n) const;
+
+  double x0_ = 0, dx_ = 1, inv_dx_ = 1, y0_ = 0, dy_ = 1, inv_dy_ = 1;
+  int nx_ = 2, ny_ = 2;
+  std::vector<double> z_{0, 0, 0, 0};
+  Outside below_ = Outside::clamp, above_ = Outside::linear;
+};
+
+}  // namespace wovenform::common

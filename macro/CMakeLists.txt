@@ -1,0 +1,1 @@
+wovenform_library(wovenform_macro PUBLIC wovenform_common)

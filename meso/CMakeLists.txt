@@ -1,0 +1,2 @@
+# gmsh only in meso/mesh; CHOLMOD/UMFPACK only in meso/solver.
+wovenform_library(wovenform_meso PUBLIC wovenform_common PRIVATE Gmsh::Gmsh SuiteSparse::CHOLMOD SuiteSparse::UMFPACK)

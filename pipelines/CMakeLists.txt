@@ -1,0 +1,17 @@
+# The subcommands live in a library so tests can call them; main.cpp only dispatches.
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(wovenform_pipelines STATIC ${sources})
+target_link_libraries(wovenform_pipelines PUBLIC wovenform_common wovenform_meso wovenform_macro CLI11::CLI11
+                      PRIVATE wovenform_warnings)
+add_executable(wovenform main.cpp)
+target_link_libraries(wovenform PRIVATE wovenform_pipelines wovenform_warnings)
+
+if(WOVENFORM_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/*.cpp)
+  if(bench_sources)
+    add_executable(wovenform_bench ${bench_sources})
+    target_link_libraries(wovenform_bench PRIVATE wovenform_pipelines benchmark::benchmark_main wovenform_warnings)
+  endif()
+endif()

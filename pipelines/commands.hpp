@@ -1,0 +1,17 @@
+#pragma once
+/// The `wovenform` subcommands. Each add_*_command() registers one subcommand on the app;
+/// its callback does the work and throws common::InputError / NumericalError on failure,
+/// which main() turns into exit codes 2 / 3.
+#include <CLI/CLI.hpp>
+
+namespace wovenform::pipelines {
+
+/// Flags common to every subcommand.
+struct GlobalOptions {
+  int threads = 0;     ///< 0: OpenMP default
+  bool quiet = false;  ///< no progress lines
+};
+
+void add_form_command(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace wovenform::pipelines

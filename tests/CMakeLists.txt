@@ -1,0 +1,14 @@
+# One test executable per source folder; every .cpp in the folder is part of it.
+include(GoogleTest)
+foreach(part common meso macro pipelines)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*.cpp)
+  if(sources)
+    add_executable(test_${part} ${sources})
+    target_link_libraries(test_${part} PRIVATE wovenform_pipelines GTest::gtest_main wovenform_warnings)
+    target_compile_definitions(test_${part} PRIVATE
+      WOVENFORM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      WOVENFORM_BINARY="$<TARGET_FILE:wovenform>")
+    add_dependencies(test_${part} wovenform)
+    gtest_discover_tests(test_${part} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
