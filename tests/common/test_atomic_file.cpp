@@ -1,0 +1,70 @@
+#include "common/atomic_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace wovenform::common;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+struct TempDir {
+  fs::path dir = fs::temp_directory_path() / "wovenform_test_atomic";
+  TempDir() {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempDir() { fs::remove_all(dir); }
+  std::string operator/(const std::string& name) const { return (dir / name).string(); }
+};
+}  // namespace
+
+TEST(AtomicFile, WriteTextAtomicReplacesAndLeavesNoPartial) {
+  TempDir t;
+  const std::string p = t / "a.txt";
+  std::ofstream(p) << "old";
+  write_text_atomic(p, "new content\n");
+  EXPECT_EQ(slurp(p), "new content\n");
+  EXPECT_FALSE(fs::exists(p + ".partial"));
+}
+
+TEST(AtomicFile, StreamAppearsOnlyOnCommit) {
+  TempDir t;
+  const std::string p = t / "b.csv";
+  {
+    AtomicOfstream f(p);
+    f.stream() << "x,y\n1,2\n";
+    EXPECT_FALSE(fs::exists(p));
+    EXPECT_TRUE(fs::exists(p + ".partial"));
+    f.commit();
+    EXPECT_THROW(f.commit(), std::logic_error);
+  }
+  EXPECT_EQ(slurp(p), "x,y\n1,2\n");
+  EXPECT_FALSE(fs::exists(p + ".partial"));
+}
+
+TEST(AtomicFile, AbandonedStreamRemovesPartialAndKeepsOldFile) {
+  TempDir t;
+  const std::string p = t / "c.txt";
+  std::ofstream(p) << "finished before";
+  try {
+    AtomicOfstream f(p);
+    f.stream() << "half";
+    throw std::runtime_error("interrupted");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_FALSE(fs::exists(p + ".partial"));
+  EXPECT_EQ(slurp(p), "finished before");
+}
+
+TEST(AtomicFile, UnwritableDirectoryThrows) {
+  EXPECT_THROW(write_text_atomic("/nonexistent_dir_wovenform/x.txt", "x"), std::runtime_error);
+}
