@@ -1,0 +1,89 @@
+#pragma once
+/// The woven cell's behaviour as the macro element sees it (paper section 2): warp and weft
+/// tension per yarn T11(e11, e22), T22(e11, e22) [N] and shear couple per cell C(gamma) [N mm],
+/// with e the logarithmic yarn strain ln(l/l0) and gamma = pi/2 - (angle between the yarns) [rad].
+/// Yarns carry no compression unless a table says otherwise; C is odd in gamma.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/material_tables.hpp"
+
+namespace wovenform::macro {
+
+/// Tension laws: value and tangent dT/de of both yarn families.
+struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per_yarn")
+  double k1 = 0, k2 = 0;
+  double t11(double e1, double) const { return e1 > 0 ? k1 * e1 : 0.0; }
+  double t22(double, double e2) const { return e2 > 0 ? k2 * e2 : 0.0; }
+  double dt11(double e1, double) const { return e1 > 0 ? k1 : 0.0; }
+  double dt22(double, double e2) const { return e2 > 0 ? k2 : 0.0; }
+  /// Largest tangent the law reaches in tension (time-step bound).
+  double max_tangent_1() const { return k1; }
+  double max_tangent_2() const { return k2; }
+};
+
+struct TableTension {  ///< bilinear tables over (e11, e22)
+  const common::Table2D* T11 = nullptr;
+  const common::Table2D* T22 = nullptr;
+  double t11(double e1, double e2) const { return (*T11)(e1, e2); }
+  double t22(double e1, double e2) const { return (*T22)(e1, e2); }
+  double dt11(double e1, double e2) const { return T11->slope_x(e1, e2); }
+  double dt22(double e1, double e2) const { return T22->slope_y(e1, e2); }
+  double max_tangent_1() const { return T11->max_abs_slope_x(); }
+  double max_tangent_2() const { return T22->max_abs_slope_y(); }
+};
+
+/// Shear laws, odd in gamma: C(-g) = -C(g).
+struct PolynomialShear {  ///< C = sum_i c_i |g|^i sign(g), i = 1..n (inline law "polynomial_Nmm_per_cell")
+  std::vector<double> c;  ///< c[0] multiplies g^1
+  double operator()(double g) const {
+    const double a = std::abs(g);
+    double v = 0, p = a;
+    for (double ci : c) {
+      v += ci * p;
+      p *= a;
+    }
+    return g < 0 ? -v : v;
+  }
+  double tangent(double g) const {
+    const double a = std::abs(g);
+    double v = 0, p = 1;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      v += c[i] * static_cast<double>(i + 1) * p;
+      p *= a;
+    }
+    return v;
+  }
+};
+
+struct TableShear {  ///< C(|g|) from a table on g >= 0, odd extension
+  const common::Table1D* C = nullptr;
+  double operator()(double g) const { return g < 0 ? -(*C)(-g) : (*C)(g); }
+  double tangent(double g) const { return C->slope(std::abs(g)); }
+};
+
+/// A woven material: either inline laws or tables, plus the cell size and areal density.
+struct WovenMaterial {
+  enum class TensionKind { linear, table } tension_kind = TensionKind::linear;
+  enum class ShearKind { polynomial, table } shear_kind = ShearKind::polynomial;
+  LinearTension linear;
+  PolynomialShear polynomial;
+  common::MaterialTables tables;  ///< used when a kind is `table`
+  double warp_spacing_mm = 1;     ///< p1, distance between warp yarns
+  double weft_spacing_mm = 1;     ///< p2, distance between weft yarns
+  double areal_density_t_per_mm2 = 1e-9;
+  std::string description;        ///< for summaries: source and provenance
+
+  TableTension table_tension() const { return {&tables.t11_N, &tables.t22_N}; }
+  TableShear table_shear() const { return {&tables.c_Nmm}; }
+  /// Largest tension tangent per unit width [N/mm] of both families (stable time step).
+  double max_tension_stiffness_N_per_mm() const;
+  /// C(gamma) [N mm per cell] through whichever law is active.
+  double shear_couple(double gamma) const;
+  /// T11, T22 [N per yarn].
+  double tension_warp(double e1, double e2) const;
+  double tension_weft(double e1, double e2) const;
+};
+
+}  // namespace wovenform::macro

@@ -1,0 +1,165 @@
+// Verification of the woven elements: forces by hand, rigid motion, energy consistency.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "macro/elements/woven_quad4.hpp"
+#include "macro/elements/woven_tri3.hpp"
+#include "macro/materials/woven_material.hpp"
+
+using namespace wovenform::macro;
+
+namespace {
+// T = k e (e > 0), C = c1 g + c3 |g|^3 sign: both from a potential.
+LinearTension tension{900.0, 600.0};
+PolynomialShear shear{{0.3, 0.0, 2.0}};
+
+// Stored energy of one law per yarn length: int_1^l k ln(l') dl' = k (l ln l - l + 1) for l > 1.
+double w_tension(double k, double l) { return l > 1 ? k * (l * std::log(l) - l + 1) : 0.0; }
+double w_shear(double g) {
+  const double a = std::abs(g);
+  return 0.3 * a * a / 2 + 2.0 * a * a * a * a / 4;
+}
+
+double quad_energy(const QuadRef& r, const Vec3* x) {
+  double W = 0;
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) {
+      Vec3 g1{0, 0, 0}, g2{0, 0, 0};
+      for (int k = 0; k < 4; ++k) {
+        g1 = g1 + r.c1[b][k] * x[k];
+        g2 = g2 + r.c2[a][k] * x[k];
+      }
+      const double l1 = norm(g1), l2 = norm(g2);
+      const double th = std::acos(dot(g1, g2) / (l1 * l2));
+      W += r.w1[a][b] * w_tension(tension.k1, l1) + r.w2[a][b] * w_tension(tension.k2, l2) +
+           r.wc[a][b] * w_shear(r.theta0[a][b] - th);
+    }
+  return W;
+}
+double tri_energy(const TriRef& r, const Vec3* x) {
+  Vec3 g1 = r.c1[0] * x[0] + r.c1[1] * x[1] + r.c1[2] * x[2];
+  Vec3 g2 = r.c2[0] * x[0] + r.c2[1] * x[1] + r.c2[2] * x[2];
+  const double l1 = norm(g1), l2 = norm(g2);
+  const double th = std::acos(dot(g1, g2) / (l1 * l2));
+  return r.w1 * w_tension(tension.k1, l1) + r.w2 * w_tension(tension.k2, l2) +
+         r.wc * w_shear(r.theta0 - th);
+}
+
+Vec3 rotate(Vec3 v, double ax, double ay, double az) {
+  auto rx = [](Vec3 p, double t) { return Vec3{p.x, std::cos(t) * p.y - std::sin(t) * p.z, std::sin(t) * p.y + std::cos(t) * p.z}; };
+  auto ry = [](Vec3 p, double t) { return Vec3{std::cos(t) * p.x + std::sin(t) * p.z, p.y, -std::sin(t) * p.x + std::cos(t) * p.z}; };
+  auto rz = [](Vec3 p, double t) { return Vec3{std::cos(t) * p.x - std::sin(t) * p.y, std::sin(t) * p.x + std::cos(t) * p.y, p.z}; };
+  return rz(ry(rx(v, ax), ay), az);
+}
+
+template <int N, class Energy, class Forces>
+void check_gradient(const Vec3* x0, Energy energy, Forces forces) {
+  Vec3 x[N], f[N];
+  for (int k = 0; k < N; ++k) x[k] = x0[k];
+  forces(x, f);
+  double fmax = 0;
+  for (int k = 0; k < N; ++k) fmax = std::max({fmax, std::abs(f[k].x), std::abs(f[k].y), std::abs(f[k].z)});
+  ASSERT_GT(fmax, 1e-3);
+  const double h = 1e-6;
+  for (int k = 0; k < N; ++k)
+    for (int c = 0; c < 3; ++c) {
+      double* comp = c == 0 ? &x[k].x : (c == 1 ? &x[k].y : &x[k].z);
+      const double s = *comp;
+      *comp = s + h;
+      const double wp = energy(x);
+      *comp = s - h;
+      const double wm = energy(x);
+      *comp = s;
+      const double fd = (wp - wm) / (2 * h);
+      const double an = c == 0 ? f[k].x : (c == 1 ? f[k].y : f[k].z);
+      EXPECT_NEAR(an, fd, 1e-6 * fmax) << "node " << k << " component " << c;
+    }
+}
+}  // namespace
+
+TEST(WovenQuad4, EdgeStretchForcesByHand) {
+  // 4 x 2 mm element, warp along x; p1 = 1 mm (2 warp yarns), p2 = 2 mm (2 weft yarns).
+  std::array<Vec3, 4> X{{{0, 0, 0}, {4, 0, 0}, {4, 2, 0}, {0, 2, 0}}};
+  const QuadRef r = make_quad_ref(X, 1.0, 2.0);
+  EXPECT_NEAR(r.area0, 8.0, 1e-12);
+  // Uniform warp stretch l = 1.01: every warp yarn carries T = k ln 1.01; the two yarns' forces
+  // reach the nodes as -T (x) at nodes 1, 4 and +T at nodes 2, 3 (one yarn per edge).
+  Vec3 x[4] = {{0, 0, 0}, {4.04, 0, 0}, {4.04, 2, 0}, {0, 2, 0}}, f[4];
+  quad_forces(r, x, tension, shear, f);
+  const double T = tension.k1 * std::log(1.01);
+  EXPECT_NEAR(f[0].x, -T, 1e-9);
+  EXPECT_NEAR(f[1].x, T, 1e-9);
+  EXPECT_NEAR(f[2].x, T, 1e-9);
+  EXPECT_NEAR(f[3].x, -T, 1e-9);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(f[k].y, 0.0, 1e-12);
+  // Node 2 alone moved by d along x: warp yarn at xi2 gets l(xi2) = 1 + d (1 - xi2) / 8.
+  const double d = 0.04;
+  Vec3 y[4] = {{0, 0, 0}, {4 + d, 0, 0}, {4, 2, 0}, {0, 2, 0}};
+  quad_forces(r, y, tension, shear, f);
+  // By hand: each row b stands for n1/2 = 1 warp yarn of length 4 l_b, so node 2 gets
+  // sum_b T(l_b) d(4 l_b)/dx2 = sum_b T(l_b) (1 - xi_b) / 2.
+  double fx2 = 0;
+  for (double xi : {-quad_gauss, quad_gauss}) {
+    const double l = 1 + d * (1 - xi) / 8;
+    fx2 += tension.k1 * std::log(l) * (1 - xi) / 2;
+  }
+  EXPECT_NEAR(f[1].x, fx2, 1e-9);
+}
+
+TEST(WovenQuad4, RigidMotionGivesNoForce) {
+  std::array<Vec3, 4> X{{{0, 0, 0}, {3, 0.2, 0}, {3.3, 2.5, 0.1}, {-0.2, 2.2, 0}}};
+  const QuadRef r = make_quad_ref(X, 0.7, 0.9);
+  Vec3 x[4], f[4];
+  for (int k = 0; k < 4; ++k) x[k] = rotate(X[k], 0.7, -1.1, 2.3) + Vec3{5, -3, 8};
+  const auto s = quad_forces(r, x, tension, shear, f);
+  for (int k = 0; k < 4; ++k) EXPECT_LT(norm(f[k]), 1e-9);
+  EXPECT_NEAR(s.gamma, 0.0, 1e-12);
+  EXPECT_NEAR(s.e11, 0.0, 1e-12);
+}
+
+TEST(WovenQuad4, ForcesAreTheEnergyGradientOnRandomDistortedElements) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::array<Vec3, 4> X{{{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}}};
+    for (auto& p : X) p = p + Vec3{u(rng), u(rng), 0};
+    const QuadRef r = make_quad_ref(X, 0.5, 0.6);
+    Vec3 x[4];
+    for (int k = 0; k < 4; ++k) x[k] = X[k] + Vec3{0.1 * X[k].x + u(rng), 0.05 * X[k].y + u(rng), u(rng)};
+    check_gradient<4>(x, [&](const Vec3* p) { return quad_energy(r, p); },
+                      [&](const Vec3* p, Vec3* f) { quad_forces(r, p, tension, shear, f); });
+  }
+}
+
+TEST(WovenTri3, ForcesAreTheEnergyGradientAndRigidMotionIsFree) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::array<Vec3, 3> X{{{0, 0, 0}, {2, 0.3, 0}, {0.4, 1.8, 0}}};
+    for (auto& p : X) p = p + Vec3{u(rng), u(rng), 0};
+    const double t = u(rng) * 3;  // yarn directions at any angle to the edges
+    const TriRef r = make_tri_ref(X, {std::cos(t), std::sin(t), 0}, {-std::sin(t), std::cos(t), 0}, 0.5, 0.6);
+    EXPECT_NEAR(r.theta0, std::numbers::pi / 2, 1e-12);
+    Vec3 x[3], f[3];
+    for (int k = 0; k < 3; ++k) x[k] = X[k] + Vec3{0.1 * X[k].x + u(rng), 0.05 * X[k].y + u(rng), u(rng)};
+    check_gradient<3>(x, [&](const Vec3* p) { return tri_energy(r, p); },
+                      [&](const Vec3* p, Vec3* ff) { tri_forces(r, p, tension, shear, ff); });
+    for (int k = 0; k < 3; ++k) x[k] = rotate(X[k], 0.3, 1.2, -0.4) + Vec3{1, 2, 3};
+    tri_forces(r, x, tension, shear, f);
+    for (int k = 0; k < 3; ++k) EXPECT_LT(norm(f[k]), 1e-9);
+  }
+}
+
+TEST(WovenTri3, TwoTrianglesOfASquareMatchTheQuadUnderHomogeneousStrain) {
+  // Under a homogeneous deformation both element types carry the same energy per area.
+  std::array<Vec3, 4> X{{{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}}};
+  const QuadRef q = make_quad_ref(X, 0.5, 0.5);
+  const TriRef t1 = make_tri_ref({X[0], X[1], X[2]}, {1, 0, 0}, {0, 1, 0}, 0.5, 0.5);
+  const TriRef t2 = make_tri_ref({X[0], X[2], X[3]}, {1, 0, 0}, {0, 1, 0}, 0.5, 0.5);
+  auto F = [](Vec3 p) { return Vec3{1.02 * p.x + 0.3 * p.y, 0.1 * p.x + 1.01 * p.y, 0.05 * p.x}; };
+  Vec3 x[4];
+  for (int k = 0; k < 4; ++k) x[k] = F(X[k]);
+  Vec3 a[3] = {x[0], x[1], x[2]}, b[3] = {x[0], x[2], x[3]};
+  EXPECT_NEAR(quad_energy(q, x), tri_energy(t1, a) + tri_energy(t2, b), 1e-10);
+}
