@@ -95,8 +95,9 @@ TEST(WovenQuad4, EdgeStretchForcesByHand) {
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(f[k].y, 0.0, 1e-12);
   // Node 2 alone moved by d along x: warp yarn at xi2 gets l(xi2) = 1 + d (1 - xi2) / 8.
   const double d = 0.04;
+  // Warp yarns only (the move also turns the weft yarns and shears the cells).
   Vec3 y[4] = {{0, 0, 0}, {4 + d, 0, 0}, {4, 2, 0}, {0, 2, 0}};
-  quad_forces(r, y, tension, shear, f);
+  quad_forces(r, y, LinearTension{tension.k1, 0.0}, PolynomialShear{}, f);
   // By hand: each row b stands for n1/2 = 1 warp yarn of length 4 l_b, so node 2 gets
   // sum_b T(l_b) d(4 l_b)/dx2 = sum_b T(l_b) (1 - xi_b) / 2.
   double fx2 = 0;
