@@ -228,6 +228,7 @@ std::string H5File::attribute_string(const std::string& object, const std::strin
   if (H5Tis_variable_str(type.get()) > 0) {
     Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // no ASCII/UTF-8 conversion exists
     char* s = nullptr;
     if (H5Aread(a.get(), mem.get(), &s) < 0 || !s)
       throw InputError(path_, where, "an unreadable attribute", "a string");
@@ -240,6 +241,7 @@ std::string H5File::attribute_string(const std::string& object, const std::strin
   Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(mem.get(), size + 1);
   H5Tset_strpad(mem.get(), H5T_STR_NULLTERM);
+  H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
   if (H5Aread(a.get(), mem.get(), buf.data()) < 0)
     throw InputError(path_, where, "an unreadable attribute", "a string");
   return std::string(buf.data());
