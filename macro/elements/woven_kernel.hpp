@@ -5,6 +5,7 @@
 ///   w1 T11 d|G1| + w2 T22 d|G2| + wc C dgamma,
 /// with w1 = A/p1 (warp yarn length represented, mm), w2 = A/p2, wc = A/(p1 p2) (cells) and
 /// gamma = theta0 - angle(G1, G2). Strains are logarithmic: e = ln|G|.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
