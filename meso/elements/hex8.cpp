@@ -1,0 +1,221 @@
+#include "meso/elements/hex8.hpp"
+
+#include <unsupported/Eigen/AutoDiff>
+
+#include "common/errors.hpp"
+
+namespace wovenform::meso {
+namespace {
+using detail::cofactor3;
+using detail::det3;
+template <class T>
+using M3 = Eigen::Matrix<T, 3, 3>;
+template <class T>
+using M38 = Eigen::Matrix<T, 3, 8>;
+using AD = Eigen::AutoDiffScalar<Vec24>;
+
+/// Natural coordinates of the nodes, VTK order.
+constexpr double node_xi[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                                  {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+
+/// dN_a/dxi_j at a point, as 3x8.
+Nodes8 shape_gradients(const double xi[3]) {
+  Nodes8 G;
+  for (int a = 0; a < 8; ++a) {
+    const double* n = node_xi[a];
+    const double f0 = 1 + n[0] * xi[0], f1 = 1 + n[1] * xi[1], f2 = 1 + n[2] * xi[2];
+    G(0, a) = 0.125 * n[0] * f1 * f2;
+    G(1, a) = 0.125 * n[1] * f0 * f2;
+    G(2, a) = 0.125 * n[2] * f0 * f1;
+  }
+  return G;
+}
+
+struct GaussTable {
+  std::array<Nodes8, 8> dNdxi;
+  GaussTable() {
+    const double g = 1.0 / std::sqrt(3.0);
+    for (int p = 0; p < 8; ++p) {
+      const double xi[3] = {node_xi[p][0] * g, node_xi[p][1] * g, node_xi[p][2] * g};
+      dNdxi[p] = shape_gradients(xi);
+    }
+  }
+};
+const GaussTable& gauss() {
+  static const GaussTable table;
+  return table;
+}
+
+/// dV/dx_a as 3x8 (exact: det J is integrated exactly by 2x2x2 Gauss points, unit weights).
+template <class T>
+M38<T> volume_gradient(const M38<T>& x) {
+  M38<T> g = M38<T>::Zero();
+  for (int p = 0; p < 8; ++p) {
+    const M3<T> J = x * gauss().dNdxi[p].transpose().cast<T>();
+    g += cofactor3<T>(J) * gauss().dNdxi[p].cast<T>();
+  }
+  return g;
+}
+
+/// The kernel, templated on the scalar of u_{n+1}.
+template <class T>
+void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams& mat,
+            const Nodes8& u_n, const M38<T>& u1, const YarnPointState* s_n, M38<T>& f,
+            std::array<YarnUpdate<T>, 8>& upd, double& e_hg, double& dW) {
+  const Nodes8 x_n = ref.X + u_n;
+  const M38<T> x1 = ref.X.cast<T>() + u1;
+  const M38<T> du = u1 - u_n.cast<T>();
+  const M38<T> xh = T(0.5) * (x_n.cast<T>() + x1);
+  f.setZero();
+  e_hg = 0;
+  dW = 0;
+  if (set.integration == HexIntegration::uniform_strain) {
+    const M38<T> gh = volume_gradient<T>(xh);
+    const T Vh = (xh.cwiseProduct(gh)).sum() / T(3.0);  // Euler: V is cubic in x
+    const M38<T> g1 = volume_gradient<T>(x1);
+    const T V1 = (x1.cwiseProduct(g1)).sum() / T(3.0);
+    if (!(scalar_value(Vh) > 0) || !(scalar_value(V1) > 0))
+      throw common::NumericalError("hex8: element volume <= 0 (inverted element)");
+    const M3<T> L = du * gh.transpose() / Vh;  // grad_{x_{n+1/2}} du, mean over the element
+    const Eigen::Matrix3d F_n = x_n * ref.B0.transpose();
+    const M3<T> F1 = x1 * ref.B0.transpose().cast<T>();
+    upd[0] = yarn_update<T>(mat, set.frame, ref.E0, F_n, F1, L, s_n[0]);
+    f = upd[0].sigma * g1;  // f_a = sigma . dV/dx_a
+    // Corotational hourglass: q_alpha = (R^T x - X) gamma_alpha, E = k/2 sum |q|^2.
+    const double E_hg = set.hourglass_modulus >= 0 ? set.hourglass_modulus : 1e-3 * mat.E1;
+    if (E_hg > 0) {
+      const double k = E_hg * ref.hourglass_stiffness;
+      const M3<T> R = detail::polar_rotation<T>(F1);
+      const Eigen::Matrix<T, 3, 4> q =
+          (R.transpose() * x1 - ref.X.cast<T>()) * ref.gamma.cast<T>();
+      f += T(k) * R * q * ref.gamma.transpose().cast<T>();
+      for (int i = 0; i < 3; ++i)
+        for (int a = 0; a < 4; ++a) e_hg += 0.5 * k * scalar_value(q(i, a)) * scalar_value(q(i, a));
+    }
+    const M3<T> de = upd[0].eps_k - s_n[0].eps_k.cast<T>();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        dW += scalar_value(Vh) * 0.5 * (s_n[0].sigma_k(i, j) + scalar_value(upd[0].sigma_k(i, j))) *
+              scalar_value(de(i, j));
+  } else {
+    for (int p = 0; p < 8; ++p) {
+      const Eigen::Matrix<T, 3, 8> dNdxi = gauss().dNdxi[p].cast<T>();
+      const M3<T> Jh = xh * dNdxi.transpose();
+      const M3<T> J1 = x1 * dNdxi.transpose();
+      const T dh = det3<T>(Jh), d1 = det3<T>(J1);
+      if (!(scalar_value(dh) > 0) || !(scalar_value(d1) > 0))
+        throw common::NumericalError("hex8: det J <= 0 at a Gauss point (inverted element)");
+      const M38<T> dNdxh = cofactor3<T>(Jh) * dNdxi / dh;
+      const M3<T> L = du * dNdxh.transpose();
+      const Eigen::Matrix3d F_n = x_n * ref.dNdX[p].transpose();
+      const M3<T> F1 = x1 * ref.dNdX[p].transpose().cast<T>();
+      upd[p] = yarn_update<T>(mat, set.frame, ref.E0, F_n, F1, L, s_n[p]);
+      f += upd[p].sigma * (cofactor3<T>(J1) * dNdxi);  // sigma . dN/dx det J, unit weights
+      const M3<T> de = upd[p].eps_k - s_n[p].eps_k.cast<T>();
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          dW += scalar_value(dh) * 0.5 *
+                (s_n[p].sigma_k(i, j) + scalar_value(upd[p].sigma_k(i, j))) * scalar_value(de(i, j));
+    }
+  }
+}
+
+template <class T>
+Eigen::Matrix3d value3(const M3<T>& A) {
+  Eigen::Matrix3d v;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) v(i, j) = scalar_value(A(i, j));
+  return v;
+}
+
+template <class T>
+void store(const std::array<YarnUpdate<T>, 8>& upd, int npts, Hex8Result& out) {
+  for (int p = 0; p < npts; ++p) {
+    out.state[p].sigma_k = value3(upd[p].sigma_k);
+    out.state[p].eps_k = value3(upd[p].eps_k);
+    out.state[p].Q = value3(upd[p].Q);
+    out.sigma[p] = value3(upd[p].sigma);
+    out.frame[p] = value3(upd[p].frame);
+  }
+}
+}  // namespace
+
+HexIntegration hex_integration_from_string(const std::string& name) {
+  if (name == "uniform_strain") return HexIntegration::uniform_strain;
+  if (name == "full") return HexIntegration::full;
+  throw common::InputError("hex8", "integration", "\"" + name + "\"",
+                           "\"uniform_strain\" or \"full\"");
+}
+std::string to_string(HexIntegration integration) {
+  return integration == HexIntegration::full ? "full" : "uniform_strain";
+}
+
+Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
+                                  const Eigen::Vector3d& transverse) {
+  Hex8Reference ref;
+  ref.X = X;
+  const Eigen::Vector3d e1 = fibre.normalized();
+  Eigen::Vector3d e2 = transverse - transverse.dot(e1) * e1;
+  if (!(fibre.norm() > 0) || !(e2.norm() > 1e-8))
+    throw common::InputError("hex mesh", "hex_fibre_dir/hex_transverse", "a degenerate pair",
+                             "a unit fibre direction and a transverse direction not parallel to it");
+  e2.normalize();
+  ref.E0.col(0) = e1;
+  ref.E0.col(1) = e2;
+  ref.E0.col(2) = e1.cross(e2);
+  const Nodes8 g = volume_gradient<double>(X);
+  ref.volume = X.cwiseProduct(g).sum() / 3.0;
+  for (int p = 0; p < 8; ++p) {
+    const Eigen::Matrix3d J = X * gauss().dNdxi[p].transpose();
+    const double d = det3<double>(J);
+    if (!(d > 0))
+      throw common::InputError("hex mesh", "hexes", "an element with det J = " + std::to_string(d),
+                               "positive Jacobians (VTK node order)");
+    ref.dNdX[p] = cofactor3<double>(J) * gauss().dNdxi[p] / d;
+  }
+  ref.B0 = g / ref.volume;
+  // Hourglass base vectors xi*eta, eta*zeta, zeta*xi, xi*eta*zeta at the nodes, made orthogonal
+  // to linear fields: gamma = (Gamma - B0^T X Gamma) / 8.
+  for (int a = 0; a < 8; ++a) {
+    const double* n = node_xi[a];
+    ref.gamma(a, 0) = n[0] * n[1];
+    ref.gamma(a, 1) = n[1] * n[2];
+    ref.gamma(a, 2) = n[2] * n[0];
+    ref.gamma(a, 3) = n[0] * n[1] * n[2];
+  }
+  const Eigen::Matrix<double, 8, 4> Gam = ref.gamma;
+  ref.gamma = (Gam - ref.B0.transpose() * (X * Gam)) / 8.0;
+  ref.hourglass_stiffness = g.squaredNorm() / ref.volume;
+  return ref;
+}
+
+void hex8_evaluate(const Hex8Reference& ref, const Hex8Settings& settings, const YarnParams& mat,
+                   const Nodes8& u_n, const Nodes8& u_np1, const YarnPointState* state_n,
+                   bool want_tangent, Hex8Result& out) {
+  const int npts = hex8_points(settings.integration);
+  if (want_tangent) {
+    M38<AD> u1;
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i) u1(i, a) = AD(u_np1(i, a), 24, 3 * a + i);
+    M38<AD> f;
+    std::array<YarnUpdate<AD>, 8> upd;
+    kernel<AD>(ref, settings, mat, u_n, u1, state_n, f, upd, out.hourglass_energy,
+               out.work_increment);
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i) {
+        out.f(3 * a + i) = f(i, a).value();
+        out.K.row(3 * a + i) = f(i, a).derivatives().transpose();
+      }
+    store(upd, npts, out);
+  } else {
+    M38<double> f;
+    std::array<YarnUpdate<double>, 8> upd;
+    kernel<double>(ref, settings, mat, u_n, u_np1, state_n, f, upd, out.hourglass_energy,
+                   out.work_increment);
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i) out.f(3 * a + i) = f(i, a);
+    store(upd, npts, out);
+  }
+}
+
+}  // namespace wovenform::meso

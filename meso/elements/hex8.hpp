@@ -1,0 +1,65 @@
+#pragma once
+/// 8-node hexahedron for the yarn law, updated incrementally from the last converged state.
+///  uniform_strain: one point, mean gradient b = dV/dx / V (Flanagan & Belytschko 1981) plus a
+///    corotational hourglass stiffness with its own modulus (FORMULATION.md §2);
+///  full: 2x2x2 Gauss integration, no stabilization (for comparison).
+/// Node order VTK (meso/mesh/hex_mesh.hpp). Element dof 3a+i: node a, direction i. Units mm, N.
+#include <Eigen/Core>
+#include <array>
+#include <string>
+
+#include "meso/materials/yarn_fibre_frame.hpp"
+
+namespace wovenform::meso {
+
+enum class HexIntegration { uniform_strain, full };
+HexIntegration hex_integration_from_string(const std::string& name);  ///< "uniform_strain", "full"
+std::string to_string(HexIntegration integration);
+inline int hex8_points(HexIntegration k) { return k == HexIntegration::full ? 8 : 1; }
+
+using Nodes8 = Eigen::Matrix<double, 3, 8>;
+using Vec24 = Eigen::Matrix<double, 24, 1>;
+using Mat24 = Eigen::Matrix<double, 24, 24>;
+
+struct Hex8Settings {
+  HexIntegration integration = HexIntegration::uniform_strain;
+  YarnFrame frame = YarnFrame::fibre;
+  /// Hourglass modulus E_hg [MPa]; mode stiffness k = E_hg * sum_a |dV/dX_a|^2 / V [N/mm].
+  /// Chosen on purpose, neither the yarn's shear modulus (too weak) nor E1 (far too stiff):
+  /// a negative value means the default 1e-3 * E1.
+  double hourglass_modulus = -1.0;
+};
+
+/// Reference data of one element, computed once.
+struct Hex8Reference {
+  Nodes8 X;                                ///< reference coordinates [mm]
+  Eigen::Matrix3d E0;                      ///< initial material axes e_i^0 (columns)
+  double volume = 0;                       ///< V0 [mm^3]
+  Nodes8 B0;                               ///< uniform gradient dV/dX / V0 [1/mm]
+  Eigen::Matrix<double, 8, 4> gamma;       ///< hourglass vectors (orthogonal to linear fields)
+  double hourglass_stiffness = 0;          ///< k [N/mm] per unit E_hg [MPa]
+  std::array<Nodes8, 8> dNdX;              ///< shape gradients at the 2x2x2 Gauss points [1/mm]
+};
+
+/// Throws InputError if the element is inverted or degenerate.
+Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
+                                  const Eigen::Vector3d& transverse);
+
+struct Hex8Result {
+  Vec24 f;                                  ///< internal force at n+1 [N]
+  Mat24 K;                                  ///< df/du_{n+1} (consistent, unsymmetric) [N/mm]
+  std::array<YarnPointState, 8> state;      ///< trial history at n+1 (hex8_points entries)
+  std::array<Eigen::Matrix3d, 8> sigma;     ///< Cauchy stress at n+1 [MPa]
+  std::array<Eigen::Matrix3d, 8> frame;     ///< constitutive axes kappa_i at n+1 (columns)
+  double hourglass_energy = 0;              ///< [mJ = N mm]
+  double work_increment = 0;                ///< internal work of the increment, midpoint [mJ]
+};
+
+/// Evaluates the element from the converged (u_n, state_n) to the trial u_np1 [mm].
+/// With want_tangent the tangent K is exact (forward automatic differentiation).
+/// Throws NumericalError if the element inverts.
+void hex8_evaluate(const Hex8Reference& ref, const Hex8Settings& settings, const YarnParams& mat,
+                   const Nodes8& u_n, const Nodes8& u_np1, const YarnPointState* state_n,
+                   bool want_tangent, Hex8Result& out);
+
+}  // namespace wovenform::meso

@@ -1,0 +1,47 @@
+#include "meso/materials/yarn_fibre_frame.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace wovenform::meso {
+namespace {
+void require(bool ok, const char* name, double value, const char* expected) {
+  if (!ok) throw common::InputError("yarn material", name, std::to_string(value), expected);
+}
+}  // namespace
+
+void YarnParams::validate() const {
+  require(E1 > 0, "E1", E1, "> 0 MPa");
+  require(E_eps > 0, "E_eps", E_eps, "> 0 MPa");
+  require(E0_crush >= 0, "E0_crush", E0_crush, ">= 0 MPa");
+  require(q >= 1, "q", q, ">= 1 (the crushing law must be differentiable in eps11)");
+  require(r >= 1, "r", r, ">= 1");
+  require(G12 > 0, "G12", G12, "> 0 MPa");
+  require(G13 > 0, "G13", G13, "> 0 MPa");
+  require(G23 > 0, "G23", G23, "> 0 MPa");
+  require(std::abs(nu23) < 1, "nu23", nu23, "|nu23| < 1");
+  require(nu12 * nu12 < E1 / E_eps, "nu12", nu12, "nu12^2 < E1/E_eps");
+  require(nu13 * nu13 < E1 / E_eps, "nu13", nu13, "nu13^2 < E1/E_eps");
+  // Positive definite normal block at the initial moduli.
+  const double det = detail::det3<double>(detail::normal_stiffness<double>(*this, E_eps, E_eps));
+  require(det > 0, "nu12/nu13/nu23", det, "a positive definite orthotropic stiffness");
+}
+
+YarnFrame yarn_frame_from_string(const std::string& name) {
+  if (name == "fibre") return YarnFrame::fibre;
+  if (name == "green_naghdi") return YarnFrame::green_naghdi;
+  if (name == "jaumann") return YarnFrame::jaumann;
+  throw common::InputError("yarn material", "frame", "\"" + name + "\"",
+                           "one of \"fibre\", \"green_naghdi\", \"jaumann\"");
+}
+
+std::string to_string(YarnFrame frame) {
+  switch (frame) {
+    case YarnFrame::fibre: return "fibre";
+    case YarnFrame::green_naghdi: return "green_naghdi";
+    case YarnFrame::jaumann: return "jaumann";
+  }
+  return "?";
+}
+
+}  // namespace wovenform::meso
