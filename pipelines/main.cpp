@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   wp::add_form_command(app, global);
+  wp::add_mesh_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,66 @@
+/// `wovenform mesh WEAVE.json [-o DIR] [--density coarse|default|fine]`: unit-cell geometry and
+/// all-hexahedral periodic mesh; writes cell.msh, cell.inp, cell.json, cell.png in DIR.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "common/atomic_file.hpp"
+#include "common/errors.hpp"
+#include "meso/geometry/weave_spec.hpp"
+#include "meso/geometry/yarn_geometry.hpp"
+#include "meso/mesh/cell_io.hpp"
+#include "meso/mesh/cell_mesh.hpp"
+#include "meso/mesh/cell_picture.hpp"
+#include "pipelines/commands.hpp"
+
+namespace wovenform::pipelines {
+
+void add_mesh_command(CLI::App& app, const GlobalOptions& global) {
+  struct Options {
+    std::string weave, out = "out/mesh", density = "default";
+  };
+  auto opt = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("mesh", "unit-cell geometry and hexahedral periodic mesh of a weave");
+  cmd->add_option("weave", opt->weave, "weave description (data/weaves/*.json)")->required();
+  cmd->add_option("-o,--out", opt->out, "output directory (default out/mesh)");
+  cmd->add_option("--density", opt->density, "mesh density: coarse, default (as in the file), fine")
+      ->check(CLI::IsMember({"coarse", "default", "fine"}));
+  cmd->callback([opt, &global] {
+    namespace wm = wovenform::meso;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto spec = wm::with_density(wm::load_weave(opt->weave), opt->density);
+    const auto geometry = wm::build_cell_geometry(spec, opt->weave);
+    const auto mesh = wm::build_cell_mesh(geometry);
+    const double mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto checks = wm::check_cell_mesh(mesh, geometry);
+    std::filesystem::create_directories(opt->out);
+    // The checks of the issue; a cell that fails them is reported in cell.json, never written.
+    const bool ok = checks.min_scaled_jacobian > 0.2 && checks.min_gap_mm >= 0 &&
+                    checks.max_volume_error < 0.01 && checks.periodic_complete;
+    if (ok) {
+      wm::write_cell_msh(mesh, opt->out + "/cell.msh");
+      wm::write_cell_inp(mesh, opt->out + "/cell.inp");
+      wm::write_cell_png(mesh, opt->out + "/cell.png");
+    }
+    auto j = wm::cell_json(mesh, geometry, checks);
+    j["status"] = ok ? "ok" : "failed_checks";
+    j["input"] = opt->weave;
+    j["density"] = opt->density;
+    j["mesh_time_s"] = mesh_s;
+    j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    common::write_text_atomic(opt->out + "/cell.json", j.dump(2) + "\n");
+    if (!global.quiet)
+      std::cout << "mesh: " << checks.nodes << " nodes, " << checks.hexahedra
+                << " hexahedra, min scaled Jacobian " << checks.min_scaled_jacobian
+                << ", min gap " << checks.min_gap_mm << " mm, volume error "
+                << checks.max_volume_error << ", periodic "
+                << (checks.periodic_complete ? "complete" : "INCOMPLETE") << " -> " << opt->out
+                << "\n";
+    if (!ok)
+      throw common::NumericalError(
+          "mesh checks failed (need min scaled Jacobian > 0.2, min gap >= 0, volume error < 1 %, "
+          "complete periodic pairs); see " + opt->out + "/cell.json");
+  });
+}
+
+}  // namespace wovenform::pipelines
