@@ -29,10 +29,9 @@ void add_mesh_command(CLI::App& app, const GlobalOptions& global) {
     namespace wm = wovenform::meso;
     const auto t0 = std::chrono::steady_clock::now();
     const auto spec = wm::with_density(wm::load_weave(opt->weave), opt->density);
-    const auto geometry = wm::build_cell_geometry(spec, opt->weave);
-    const auto mesh = wm::build_cell_mesh(geometry);
+    const auto cell = wm::mesh_cell(spec, opt->weave);
+    const auto& [geometry, mesh, checks] = cell;
     const double mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto checks = wm::check_cell_mesh(mesh, geometry);
     std::filesystem::create_directories(opt->out);
     // The checks of the issue; a cell that fails them is reported in cell.json, never written.
     const bool ok = checks.min_scaled_jacobian > 0.2 && checks.min_gap_mm >= 0 &&

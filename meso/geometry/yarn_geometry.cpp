@@ -129,7 +129,8 @@ std::vector<YarnPath> make_paths(const WeaveSpec& s, bool warp_family, double fr
 
 }  // namespace
 
-CellGeometry build_cell_geometry(const WeaveSpec& spec, const std::string& file) {
+CellGeometry build_cell_geometry(const WeaveSpec& spec, const std::string& file,
+                                 double min_dwell_fraction) {
   CellGeometry g;
   g.spec = spec;
   const double target = 0.5 * spec.gap_mm;
@@ -137,6 +138,7 @@ CellGeometry build_cell_geometry(const WeaveSpec& spec, const std::string& file)
   bool found = false;
   for (int k = 0; k <= 18 && !found; ++k) {
     const double fraction = 0.025 * k;  // dwell / pitch in [0, 0.45]
+    if (fraction < min_dwell_fraction - 1e-12) continue;
     const double c = crossover_clearance(spec, make_paths(spec, true, fraction),
                                          make_paths(spec, false, fraction));
     if (c > best_clearance) best_clearance = c, best_fraction = fraction;

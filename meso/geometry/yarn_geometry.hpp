@@ -56,6 +56,9 @@ double crossover_clearance(const WeaveSpec& spec, const std::vector<YarnPath>& w
 /// Chooses the smallest dwell (smoothest path) for which every crossover footprint keeps at
 /// least half of `gap_mm` analytically. InputError (exit 2, with the numbers) when no dwell
 /// avoids interpenetration: thickness too large for the crimp the spacing allows.
-CellGeometry build_cell_geometry(const WeaveSpec& spec, const std::string& file);
+/// Dwells below min_dwell_fraction * pitch are not tried (the mesher raises it when the faceted
+/// mesh measures a negative gap).
+CellGeometry build_cell_geometry(const WeaveSpec& spec, const std::string& file,
+                                 double min_dwell_fraction = 0);
 
 }  // namespace wovenform::meso

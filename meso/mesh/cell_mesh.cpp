@@ -378,6 +378,19 @@ CellChecks check_cell_mesh(const HexMesh& mesh, const CellGeometry& g) {
   return c;
 }
 
+CellResult mesh_cell(const WeaveSpec& spec, const std::string& file) {
+  CellResult r;
+  r.geometry = build_cell_geometry(spec, file);
+  for (;;) {
+    r.mesh = build_cell_mesh(r.geometry);
+    r.checks = check_cell_mesh(r.mesh, r.geometry);
+    if (r.checks.min_gap_mm >= 0 || r.geometry.dwell_fraction >= 0.45 - 1e-12) return r;
+    CellGeometry longer = build_cell_geometry(spec, file, r.geometry.dwell_fraction + 0.025);
+    if (longer.min_clearance_mm < 0) return r;
+    r.geometry = longer;
+  }
+}
+
 nlohmann::json cell_json(const HexMesh& mesh, const CellGeometry& g, const CellChecks& c) {
   nlohmann::json j;
   const auto& s = g.spec;

@@ -57,6 +57,16 @@ struct CellChecks {
 
 CellChecks check_cell_mesh(const HexMesh& mesh, const CellGeometry& g);
 
+/// Geometry, mesh and checks of a weave. Starts from the analytic dwell and lengthens the dwell
+/// (0.025 of the spacing at a time) while the faceted mesh measures a negative gap; the result
+/// may still fail the checks (the caller reports it). InputError on impossible geometry.
+struct CellResult {
+  CellGeometry geometry;
+  HexMesh mesh;
+  CellChecks checks;
+};
+CellResult mesh_cell(const WeaveSpec& spec, const std::string& file);
+
 nlohmann::json cell_json(const HexMesh& mesh, const CellGeometry& g, const CellChecks& c);
 
 }  // namespace wovenform::meso

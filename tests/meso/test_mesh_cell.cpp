@@ -1,40 +1,157 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
 
 #include "common/errors.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/geometry/yarn_geometry.hpp"
+#include "meso/mesh/cell_io.hpp"
 #include "meso/mesh/cell_mesh.hpp"
 
 namespace wm = wovenform::meso;
 
 namespace {
-std::string weave(const std::string& name) {
+std::string shipped(const std::string& name) {
   return std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/" + name + ".json";
+}
+std::string test_weave(const std::string& name) {
+  return std::string(WOVENFORM_TEST_DATA) + "/weaves/" + name + ".json";
+}
+struct Cell {
+  wm::CellGeometry g;
+  wm::HexMesh mesh;
+  wm::CellChecks c;
+};
+Cell make(const std::string& path, const std::string& density = "default") {
+  auto r = wm::mesh_cell(wm::with_density(wm::load_weave(path), density), path);
+  return {r.geometry, r.mesh, r.checks};
+}
+void expect_checks(const Cell& cell) {
+  EXPECT_GT(cell.c.min_scaled_jacobian, 0.2);
+  EXPECT_GE(cell.c.min_gap_mm, 0.0) << cell.c.min_gap_where;
+  EXPECT_LT(cell.c.max_volume_error, 0.01);
+  EXPECT_TRUE(cell.c.periodic_complete);
+  EXPECT_LT(cell.c.periodic_max_error_mm, 1e-9);
 }
 }  // namespace
 
-TEST(CellMesh, TwillDefaultPassesChecks) {
-  const auto spec = wm::load_weave(weave("twill22_carbon"));
-  const auto g = wm::build_cell_geometry(spec, "twill");
-  const auto mesh = wm::build_cell_mesh(g);
-  const auto c = wm::check_cell_mesh(mesh, g);
-  std::cout << wm::cell_json(mesh, g, c).dump(1) << "\n";
-  EXPECT_GT(c.min_scaled_jacobian, 0.2);
-  EXPECT_GE(c.min_gap_mm, 0.0);
-  EXPECT_LT(c.max_volume_error, 0.01);
-  EXPECT_TRUE(c.periodic_complete);
+TEST(CellMesh, SectionShapesHaveKnownAreas) {
+  wm::YarnFamilySpec f{3.0, 2.0, 0.4, wm::SectionShape::ellipse, 0.5};
+  EXPECT_NEAR(wm::section_area(f), std::numbers::pi * 1.0 * 0.2, 1e-6);
+  f.shape = wm::SectionShape::lenticular;  // two circular segments, R = (1 + 0.04) / 0.4
+  const double r = 2.6, half_angle = std::asin(1.0 / r);
+  EXPECT_NEAR(wm::section_area(f), 2 * (r * r * half_angle - 1.0 * (r - 0.2)), 1e-6);
+  f.shape = wm::SectionShape::power_ellipse;
+  f.power = 1.0;  // = ellipse
+  EXPECT_NEAR(wm::section_area(f), std::numbers::pi * 0.2, 1e-6);
 }
 
-TEST(CellMesh, PlainGlassPassesChecks) {
-  const auto spec = wm::load_weave(weave("plain_glass"));
-  const auto g = wm::build_cell_geometry(spec, "plain");
-  const auto mesh = wm::build_cell_mesh(g);
-  const auto c = wm::check_cell_mesh(mesh, g);
-  std::cout << wm::cell_json(mesh, g, c).dump(1) << "\n";
-  EXPECT_GT(c.min_scaled_jacobian, 0.2);
-  EXPECT_GE(c.min_gap_mm, 0.0);
-  EXPECT_LT(c.max_volume_error, 0.01);
-  EXPECT_TRUE(c.periodic_complete);
+TEST(CellMesh, TwillDefaultIsAbout30000DofAndPassesChecks) {
+  const auto cell = make(shipped("twill22_carbon"));
+  expect_checks(cell);
+  EXPECT_NEAR(3.0 * cell.c.nodes, 30000, 3000);
+  EXPECT_EQ(cell.mesh.yarns.size(), 8u);
+  EXPECT_EQ(cell.mesh.hexes.size(), cell.mesh.hex_fibre_dir.size());
+  // fibre direction = path tangent: unit, in the yarn's vertical plane, orthogonal to e2
+  for (std::size_t h = 0; h < cell.mesh.hexes.size(); ++h) {
+    const auto& e1 = cell.mesh.hex_fibre_dir[h];
+    EXPECT_NEAR(e1.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(e1.dot(cell.mesh.hex_transverse[h]), 0.0, 1e-12);
+    const bool warp = cell.mesh.yarns[cell.mesh.hex_yarn[h]].family == wm::YarnFamily::warp;
+    EXPECT_NEAR(warp ? e1.y() : e1.x(), 0.0, 1e-12);
+  }
+}
+
+TEST(CellMesh, PlainGlassAndSatinPassChecks) {
+  expect_checks(make(shipped("plain_glass")));
+  expect_checks(make(test_weave("satin5_ellipse")));
+}
+
+TEST(CellMesh, CoarseAndFineVariantsPassChecks) {
+  const auto coarse = make(shipped("twill22_carbon"), "coarse");
+  const auto fine = make(shipped("twill22_carbon"), "fine");
+  expect_checks(coarse);
+  expect_checks(fine);
+  EXPECT_LT(coarse.c.nodes, 15000 / 3 * 2);
+  EXPECT_GT(fine.c.nodes, 20000);
+}
+
+TEST(CellMesh, SurfaceQuadsPointOutward) {
+  const auto cell = make(shipped("twill22_carbon"));
+  for (std::size_t y = 0; y < cell.mesh.yarn_surface.size(); ++y)
+    for (const auto& q : cell.mesh.yarn_surface[y]) {
+      const auto& x = cell.mesh.nodes;
+      const Eigen::Vector3d n = (x[q.nodes[2]] - x[q.nodes[0]]).cross(x[q.nodes[3]] - x[q.nodes[1]]);
+      Eigen::Vector3d fc = Eigen::Vector3d::Zero(), hc = Eigen::Vector3d::Zero();
+      for (int a : q.nodes) fc += 0.25 * x[a];
+      for (int a : cell.mesh.hexes[q.hex]) hc += 0.125 * x[a];
+      ASSERT_GT(n.dot(fc - hc), 0.0);
+    }
+}
+
+TEST(CellMesh, SameInputSameMesh) {
+  const auto a = make(shipped("twill22_carbon")), b = make(shipped("twill22_carbon"));
+  ASSERT_EQ(a.mesh.nodes.size(), b.mesh.nodes.size());
+  for (std::size_t n = 0; n < a.mesh.nodes.size(); ++n) ASSERT_EQ(a.mesh.nodes[n], b.mesh.nodes[n]);
+  EXPECT_EQ(a.mesh.hexes, b.mesh.hexes);
+}
+
+TEST(CellMesh, ImpossibleGeometryIsInputError) {
+  for (const char* name : {"too_wide", "too_thick", "no_interlace"})
+    EXPECT_THROW(make(test_weave(name)), wovenform::common::InputError) << name;
+  try {
+    make(test_weave("too_wide"));
+  } catch (const wovenform::common::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("2.2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CellMesh, MshRoundTripThroughGmsh) {
+  const auto cell = make(shipped("twill22_carbon"), "coarse");
+  const auto dir = std::filesystem::temp_directory_path() / "wovenform_test_mesh";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "cell.msh").string();
+  wm::write_cell_msh(cell.mesh, path);
+  const auto back = wm::read_cell_msh(path);
+  ASSERT_EQ(back.nodes.size(), cell.mesh.nodes.size());
+  ASSERT_EQ(back.hexes, cell.mesh.hexes);
+  EXPECT_EQ(back.hex_yarn, cell.mesh.hex_yarn);
+  for (std::size_t n = 0; n < back.nodes.size(); ++n)
+    ASSERT_LT((back.nodes[n] - cell.mesh.nodes[n]).norm(), 1e-12);
+  EXPECT_EQ(back.periodic.size(), cell.mesh.periodic.size());
+  EXPECT_NEAR(back.cell_x_mm, cell.mesh.cell_x_mm, 1e-12);
+  EXPECT_NEAR(back.cell_y_mm, cell.mesh.cell_y_mm, 1e-12);
+  for (std::size_t y = 0; y < back.yarns.size(); ++y) {
+    EXPECT_EQ(back.yarns[y].name, cell.mesh.yarns[y].name);
+    EXPECT_EQ(back.yarn_surface[y].size(), cell.mesh.yarn_surface[y].size());
+  }
+  for (std::size_t h = 0; h < back.hexes.size(); ++h)
+    ASSERT_GT(back.hex_fibre_dir[h].dot(cell.mesh.hex_fibre_dir[h]), 0.999);
+  const std::string inp = (dir / "cell.inp").string();
+  wm::write_cell_inp(cell.mesh, inp);
+  std::ifstream in(inp);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("TYPE=C3D8R, ELSET=WARP_0"), std::string::npos);
+  EXPECT_NE(text.find("NSET=PERIODIC_X_PLUS"), std::string::npos);
+  EXPECT_NE(text.find("*SURFACE, NAME=WEFT_3_SURFACE"), std::string::npos);
+}
+
+TEST(CellMesh, CommandExitsTwoOnImpossibleGeometryAndWritesCell) {
+  const auto dir = (std::filesystem::temp_directory_path() / "wovenform_test_cmd").string();
+  std::filesystem::remove_all(dir);
+  const std::string bin = WOVENFORM_BINARY;
+  const int bad = std::system((bin + " --quiet mesh " + test_weave("too_thick") + " -o " + dir +
+                               " 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(bad), 2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cell.msh"));
+  const int ok = std::system((bin + " --quiet mesh " + shipped("plain_glass") + " -o " + dir).c_str());
+  EXPECT_EQ(WEXITSTATUS(ok), 0);
+  for (const char* f : {"cell.msh", "cell.inp", "cell.json", "cell.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
 }
