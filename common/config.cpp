@@ -241,6 +241,14 @@ class Validator {
       const json& ps = resolve(it.value());
       if (ps.is_object() && ps.contains("default")) v[it.key()] = ps["default"];
     }
+    // Unknown keys first: a misspelt required key is best reported with "did you mean".
+    const bool closed = s.contains("additionalProperties") && s["additionalProperties"].is_boolean() &&
+                        !s["additionalProperties"].get<bool>();
+    if (closed)
+      for (auto it = v.begin(); it != v.end(); ++it)
+        if (!props.contains(it.key()))
+          fail(ptr + "/" + escape_token(it.key()), "an unknown key \"" + it.key() + "\"",
+               known_keys(props, it.key()));
     if (s.contains("required"))
       for (const auto& r : s["required"]) {
         const std::string key = r.get<std::string>();
@@ -248,14 +256,10 @@ class Validator {
       }
     for (auto it = v.begin(); it != v.end(); ++it) {
       const std::string child = ptr + "/" + escape_token(it.key());
-      if (props.contains(it.key())) {
+      if (props.contains(it.key()))
         check(it.value(), props[it.key()], child);
-      } else if (s.contains("additionalProperties")) {
-        const json& ap = s["additionalProperties"];
-        if (ap.is_boolean() && !ap.get<bool>())
-          fail(child, "an unknown key \"" + it.key() + "\"", known_keys(props, it.key()));
-        check(it.value(), ap, child);
-      }
+      else if (s.contains("additionalProperties"))
+        check(it.value(), s["additionalProperties"], child);
     }
   }
 
@@ -352,8 +356,48 @@ std::string read_file_or_throw(const std::string& path) {
 
 json parse_json_file(const std::string& path) {
   const std::string text = read_file_or_throw(path);
+  // Duplicate keys would silently keep the last value: reject them, naming the JSON pointer.
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> frames;
+  auto pointer = [&frames] {
+    std::string p;
+    for (std::size_t i = 0; i + 1 < frames.size(); ++i)
+      p += "/" + (frames[i].array ? std::to_string(frames[i].index) : escape_token(frames[i].key));
+    return p;
+  };
+  const json::parser_callback_t on_event = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start: frames.emplace_back(); break;
+      case json::parse_event_t::array_start:
+        frames.emplace_back();
+        frames.back().array = true;
+        break;
+      case json::parse_event_t::key: {
+        const std::string k = parsed.get<std::string>();
+        if (!frames.back().keys.insert(k).second)
+          throw InputError(path, pointer() + "/" + escape_token(k), "\"" + k + "\" a second time",
+                           "each key once per object");
+        frames.back().key = k;
+        break;
+      }
+      case json::parse_event_t::value:
+        if (!frames.empty() && frames.back().array) ++frames.back().index;
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames.pop_back();
+        if (!frames.empty() && frames.back().array) ++frames.back().index;
+        break;
+    }
+    return true;
+  };
   try {
-    return json::parse(text);
+    return json::parse(text, on_event);
   } catch (const json::parse_error& e) {
     // Line and column of the byte where the parser stopped (e.byte is 1-based).
     std::size_t line = 1, column = 1;

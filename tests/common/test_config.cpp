@@ -151,6 +151,11 @@ TEST(Config, RequiredAndUnknownKeys) {
   EXPECT_NE(msg.find("width_mm"), std::string::npos);
   EXPECT_NE(msg.find("length_mm"), std::string::npos);
   EXPECT_NE(msg.find("did you mean \"width_mm\""), std::string::npos);
+  doc = good_scene();  // a misspelt required key: the unknown key (with its suggestion) is reported
+  doc["blank"].erase("length_mm");
+  doc["blank"]["lenght_mm"] = 2;
+  EXPECT_NE(error_of(doc, scene_schema).find("at /blank/lenght_mm: got an unknown key"), std::string::npos);
+  EXPECT_NE(error_of(doc, scene_schema).find("did you mean \"length_mm\""), std::string::npos);
   EXPECT_EQ(error_of(json::object(), scene_schema),
             "scene.json: at /: got no \"blank\", expected a required key \"blank\"");
   // additionalProperties as a schema
@@ -240,6 +245,16 @@ TEST(Config, LoadValidatedReportsParseErrorsWithLineAndColumn) {
     const std::string msg = e.what();
     EXPECT_EQ(msg.rfind(doc_path + ": line 3, column ", 0), 0u) << msg;
     EXPECT_NE(msg.find("syntax error"), std::string::npos) << msg;
+  }
+  // Duplicate keys are an error at their pointer (arrays counted correctly).
+  std::ofstream(doc_path) << R"({"tools": [{"kind": "plane"}, {"kind": "sphere", "radius_mm": 1,
+                                 "radius_mm": 2}], "blank": {}})";
+  try {
+    load_validated(doc_path, schema_path);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), doc_path + ": at /tools/1/radius_mm: got \"radius_mm\" a second "
+                                     "time, expected each key once per object");
   }
   std::ofstream(doc_path) << good_scene().dump();
   const json out = load_validated(doc_path, schema_path);
