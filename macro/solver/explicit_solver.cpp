@@ -1,0 +1,501 @@
+#include "macro/solver/explicit_solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "common/errors.hpp"
+#include "common/table1d.hpp"
+
+namespace wovenform::macro {
+
+namespace {
+using common::to_string_g;
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+/// Calls f(tension, shear) with the material's laws resolved once (not per element).
+template <class F>
+decltype(auto) with_laws(const WovenMaterial& m, F&& f) {
+  using TK = WovenMaterial::TensionKind;
+  using SK = WovenMaterial::ShearKind;
+  if (m.tension_kind == TK::linear) {
+    if (m.shear_kind == SK::polynomial) return f(m.linear, m.polynomial);
+    return f(m.linear, m.table_shear());
+  }
+  if (m.shear_kind == SK::polynomial) return f(m.table_tension(), m.polynomial);
+  return f(m.table_tension(), m.table_shear());
+}
+}  // namespace
+
+ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
+    : model_(std::move(model)), settings_(settings) {
+  const auto& mesh = model_.mesh;
+  const auto& mat = model_.material;
+  if (mesh.elements() == 0) throw common::InputError("blank: no elements, expected a meshed blank");
+  if (!(settings_.duration_s > 0)) throw common::InputError("solver: duration_s = " + to_string_g(settings_.duration_s) + ", expected > 0");
+  qref_.reserve(mesh.quads.size());
+  for (const auto& q : mesh.quads)
+    qref_.push_back(make_quad_ref({mesh.x0[q[0]], mesh.x0[q[1]], mesh.x0[q[2]], mesh.x0[q[3]]},
+                                  mat.warp_spacing_mm, mat.weft_spacing_mm));
+  tref_.reserve(mesh.tris.size());
+  for (std::size_t i = 0; i < mesh.tris.size(); ++i) {
+    const auto& t = mesh.tris[i];
+    tref_.push_back(make_tri_ref({mesh.x0[t[0]], mesh.x0[t[1]], mesh.x0[t[2]]}, mesh.tri_warp[i],
+                                 mesh.tri_weft[i], mat.warp_spacing_mm, mat.weft_spacing_mm));
+  }
+  const std::size_t nn = mesh.x0.size(), ne = element_count();
+  x_ = mesh.x0;
+  v_.assign(nn, {0, 0, 0});
+  f_int_.assign(nn, {0, 0, 0});
+  f_ext_.assign(nn, {0, 0, 0});
+  elem_force_.assign(4 * qref_.size() + 3 * tref_.size(), {0, 0, 0});
+  elem_state_.assign(ne, {});
+  contact_.assign(nn, 0);
+  clamped_.assign(nn, 0);
+  for (const auto& c : model_.clamps)
+    for (int n : c.nodes) {
+      if (n < 0 || static_cast<std::size_t>(n) >= nn) throw common::InputError("clamp " + c.name + ": node " + std::to_string(n) + " outside the mesh");
+      clamped_[static_cast<std::size_t>(n)] = 1;
+    }
+  // node -> element force slots, for a gather without atomics
+  std::vector<int> count(nn + 1, 0);
+  for (const auto& q : mesh.quads)
+    for (int k : q) ++count[static_cast<std::size_t>(k) + 1];
+  for (const auto& t : mesh.tris)
+    for (int k : t) ++count[static_cast<std::size_t>(k) + 1];
+  for (std::size_t i = 0; i < nn; ++i) count[i + 1] += count[i];
+  gather_offset_ = count;
+  gather_slot_.assign(static_cast<std::size_t>(count[nn]), 0);
+  std::vector<int> fill(count.begin(), count.end() - 1);
+  int slot = 0;
+  for (const auto& q : mesh.quads)
+    for (int k : q) gather_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = slot++;
+  for (const auto& t : mesh.tris)
+    for (int k : t) gather_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = slot++;
+  elem_scale_.assign(ne, 1.0);
+  parallel_ = ne >= 2000;  // below this, thread start-up costs more than it saves
+  setup_mass();
+  physical_mass_ = mass_;
+  // tools: state, and no tool may start inside the blank
+  const double half = 0.5 * model_.thickness_mm;
+  tool_s_.assign(model_.tools.size(), 0);
+  tool_v_.assign(model_.tools.size(), 0);
+  tool_mass_.assign(model_.tools.size(), 0);
+  tool_force_.assign(model_.tools.size(), {0, 0, 0});
+  double total_mass = 0;
+  for (double m : mass_) total_mass += m;
+  for (std::size_t t = 0; t < model_.tools.size(); ++t) {
+    const Tool& tool = model_.tools[t];
+    tool_mass_[t] = tool.motion.mass_t > 0 ? tool.motion.mass_t : total_mass;
+    for (std::size_t n = 0; n < nn; ++n) {
+      const SurfacePoint p = tool_closest(tool, {0, 0, 0}, x_[n]);
+      if (p.distance < 0.5 * half) {
+        std::ostringstream os;
+        os << "tool \"" << tool.name << "\" starts inside the blank: node " << n << " at ("
+           << x_[n].x << ", " << x_[n].y << ", " << x_[n].z << ") mm is " << p.distance
+           << " mm from its surface, expected at least half the blank's half thickness (" << 0.5 * half
+           << " mm); move the tool or the blank";
+        throw common::InputError(os.str());
+      }
+    }
+  }
+}
+
+void ExplicitSolver::setup_mass() {
+  const auto& mesh = model_.mesh;
+  const double rho = model_.material.areal_density_t_per_mm2;
+  mass_.assign(mesh.x0.size(), 0.0);
+  for (std::size_t e = 0; e < qref_.size(); ++e)
+    for (int k : mesh.quads[e]) mass_[static_cast<std::size_t>(k)] += 0.25 * rho * qref_[e].area0 * elem_scale_[e];
+  for (std::size_t e = 0; e < tref_.size(); ++e)
+    for (int k : mesh.tris[e])
+      mass_[static_cast<std::size_t>(k)] += rho * tref_[e].area0 / 3 * elem_scale_[qref_.size() + e];
+}
+
+template <class Tension, class Shear>
+void ExplicitSolver::internal_forces(const Tension& tension, const Shear& shear, bool store) {
+  const auto& quads = model_.mesh.quads;
+  const auto& tris = model_.mesh.tris;
+  const long nq = static_cast<long>(quads.size()), nt = static_cast<long>(tris.size());
+#pragma omp parallel if (parallel_)
+  {
+#pragma omp for schedule(static) nowait
+    for (long e = 0; e < nq; ++e) {
+      const auto& q = quads[static_cast<std::size_t>(e)];
+      const Vec3 x[4] = {x_[static_cast<std::size_t>(q[0])], x_[static_cast<std::size_t>(q[1])],
+                         x_[static_cast<std::size_t>(q[2])], x_[static_cast<std::size_t>(q[3])]};
+      const WovenPointState s = quad_forces(qref_[static_cast<std::size_t>(e)], x, tension, shear, &elem_force_[4 * static_cast<std::size_t>(e)]);
+      if (store) elem_state_[static_cast<std::size_t>(e)] = s;
+    }
+#pragma omp for schedule(static)
+    for (long e = 0; e < nt; ++e) {
+      const auto& t = tris[static_cast<std::size_t>(e)];
+      const Vec3 x[3] = {x_[static_cast<std::size_t>(t[0])], x_[static_cast<std::size_t>(t[1])], x_[static_cast<std::size_t>(t[2])]};
+      const WovenPointState s = tri_forces(tref_[static_cast<std::size_t>(e)], x, tension, shear,
+                                           &elem_force_[4 * static_cast<std::size_t>(nq) + 3 * static_cast<std::size_t>(e)]);
+      if (store) elem_state_[static_cast<std::size_t>(nq + e)] = s;
+    }
+  }
+}
+
+void ExplicitSolver::gather_forces() {
+  const long nn = static_cast<long>(x_.size());
+#pragma omp parallel for schedule(static) if (parallel_)
+  for (long n = 0; n < nn; ++n) {
+    Vec3 f{0, 0, 0};
+    for (int i = gather_offset_[static_cast<std::size_t>(n)]; i < gather_offset_[static_cast<std::size_t>(n) + 1]; ++i)
+      f = f + elem_force_[static_cast<std::size_t>(gather_slot_[static_cast<std::size_t>(i)])];
+    f_int_[static_cast<std::size_t>(n)] = f;
+  }
+}
+
+template <class Tension, class Shear>
+double ExplicitSolver::critical_step_impl(const Tension& tension, const Shear& shear, int* element) const {
+  const auto& mesh = model_.mesh;
+  const double rho = model_.material.areal_density_t_per_mm2;
+  double best = std::numeric_limits<double>::infinity();
+  int best_e = -1;
+  for (std::size_t e = 0; e < qref_.size(); ++e) {
+    const auto& q = mesh.quads[e];
+    const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
+    const double me = 0.25 * rho * qref_[e].area0 * elem_scale_[e];
+    const double m[4] = {me, me, me, me};
+    const double om2 = quad_omega2(qref_[e], x, m, tension, shear);
+    const double dt = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
+    if (dt < best) {
+      best = dt;
+      best_e = static_cast<int>(e);
+    }
+  }
+  for (std::size_t e = 0; e < tref_.size(); ++e) {
+    const auto& t = mesh.tris[e];
+    const Vec3 x[3] = {x_[t[0]], x_[t[1]], x_[t[2]]};
+    const double me = rho * tref_[e].area0 / 3 * elem_scale_[qref_.size() + e];
+    const double m[3] = {me, me, me};
+    const double om2 = tri_omega2(tref_[e], x, m, tension, shear);
+    const double dt = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
+    if (dt < best) {
+      best = dt;
+      best_e = static_cast<int>(qref_.size() + e);
+    }
+  }
+  if (element) *element = best_e;
+  return best;
+}
+
+double ExplicitSolver::critical_step(int* element) const {
+  return with_laws(model_.material, [&](const auto& t, const auto& s) { return critical_step_impl(t, s, element); });
+}
+
+double ExplicitSolver::contact_forces(double t, double dt) {
+  const std::size_t nn = x_.size();
+  const double half = 0.5 * model_.thickness_mm;
+  const double kfac = settings_.penalty_factor / (dt * dt);
+  double max_pen = 0, fric_power = 0;
+  std::fill(contact_.begin(), contact_.end(), 0);
+  for (std::size_t ti = 0; ti < model_.tools.size(); ++ti) {
+    const Tool& tool = model_.tools[ti];
+    const Vec3 offset = tool_s_[ti] * tool.motion.axis;
+    const Vec3 vt = tool_v_[ti] * tool.motion.axis;
+    double vreg = settings_.friction_velocity_mm_s;
+    if (!(vreg > 0)) {
+      const double speed = std::abs(tool.motion.amplitude) / settings_.duration_s;
+      vreg = std::max(1e-3 * speed, 1e-3);
+    }
+    const double mu = tool.friction;
+    double fx = 0, fy = 0, fz = 0;
+    const long n_nodes = static_cast<long>(nn);
+#pragma omp parallel for schedule(static) if (parallel_) reduction(max : max_pen) reduction(+ : fx, fy, fz, fric_power)
+    for (long ni = 0; ni < n_nodes; ++ni) {
+      const std::size_t n = static_cast<std::size_t>(ni);
+      if (clamped_[n]) continue;
+      const SurfacePoint p = tool_closest(tool, offset, x_[n]);
+      const double g = half - p.distance;
+      if (!(g > 0)) continue;
+      max_pen = std::max(max_pen, g);
+      const double fn = kfac * mass_[n] * g;
+      Vec3 f = fn * p.normal;
+      if (mu > 0) {
+        const Vec3 vr = v_[n] - vt;
+        const Vec3 vtan = vr - dot(vr, p.normal) * p.normal;
+        const double s = mu * fn / std::sqrt(dot(vtan, vtan) + vreg * vreg);
+        const Vec3 ft = (-s) * vtan;
+        f = f + ft;
+        fric_power += dot(ft, vtan);
+      }
+      f_ext_[n] = f_ext_[n] + f;
+      contact_[n] = static_cast<int>(ti) + 1;
+      fx += f.x;
+      fy += f.y;
+      fz += f.z;
+    }
+    tool_force_[ti] = {fx, fy, fz};
+  }
+  friction_power_ = fric_power;
+  (void)t;
+  return max_pen;
+}
+
+RunSummary ExplicitSolver::run(SolverObserver& observer) {
+  const auto t_start = Clock::now();
+  if (settings_.threads > 0) omp_set_num_threads(settings_.threads);
+  RunSummary sum;
+  sum.threads = omp_get_max_threads();
+  const auto& mat = model_.material;
+  const std::size_t nn = x_.size(), ne = element_count();
+  for (const auto& t : model_.tools) sum.drive_names.push_back(t.name);
+  for (const auto& c : model_.clamps) sum.drive_names.push_back(c.name);
+
+  // critical step, mass scaling
+  int ctrl = -1;
+  double dt_crit = critical_step(&ctrl);
+  if (!std::isfinite(dt_crit))
+    throw common::InputError("material: no tension stiffness, so no stable time step can be set; expected T11, T22 increasing with strain");
+  sum.controlling_element = ctrl;
+  sum.critical_time_step_s = dt_crit;
+  if (settings_.mass_scaling_dt_s > 0) {
+    const double target = settings_.mass_scaling_dt_s / settings_.time_step_factor;
+    // scale every element whose own step is below the target: dt ~ sqrt(m)
+    const auto& mesh = model_.mesh;
+    const double rho = mat.areal_density_t_per_mm2;
+    with_laws(mat, [&](const auto& ten, const auto& sh) {
+      for (std::size_t e = 0; e < ne; ++e) {
+        double om2;
+        if (e < qref_.size()) {
+          const auto& q = mesh.quads[e];
+          const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
+          const double me = 0.25 * rho * qref_[e].area0;
+          const double m[4] = {me, me, me, me};
+          om2 = quad_omega2(qref_[e], x, m, ten, sh);
+        } else {
+          const std::size_t i = e - qref_.size();
+          const auto& tr = mesh.tris[i];
+          const Vec3 x[3] = {x_[tr[0]], x_[tr[1]], x_[tr[2]]};
+          const double me = rho * tref_[i].area0 / 3;
+          const double m[3] = {me, me, me};
+          om2 = tri_omega2(tref_[i], x, m, ten, sh);
+        }
+        const double dte = 2.0 / std::sqrt(om2);
+        elem_scale_[e] = dte < target ? (target / dte) * (target / dte) : 1.0;
+      }
+      return 0;
+    });
+    setup_mass();
+    double m0 = 0, m1 = 0;
+    for (std::size_t n = 0; n < nn; ++n) {
+      m0 += physical_mass_[n];
+      m1 += mass_[n];
+    }
+    sum.added_mass_rel = (m1 - m0) / m0;
+    dt_crit = critical_step(&ctrl);
+  }
+  double dt = settings_.time_step_factor * dt_crit;
+  sum.initial_time_step_s = dt;
+  sum.min_time_step_s = dt;
+  double total_mass = 0;
+  for (double m : mass_) total_mass += m;
+  for (std::size_t t = 0; t < model_.tools.size(); ++t)
+    if (!(model_.tools[t].motion.mass_t > 0)) tool_mass_[t] = total_mass;
+
+  const double T = settings_.duration_s;
+  const std::size_t ntool = model_.tools.size(), nclamp = model_.clamps.size();
+  std::vector<double> clamp_force(nclamp, 0.0), clamp_d(nclamp, 0.0);
+  std::vector<Vec3> v_prev(nn, {0, 0, 0});  // v at n-1/2
+  double W_int = 0, W_ext = 0, W_contact = 0, W_fric = 0, W_damp = 0, KE = 0;
+  double max_pen = 0;
+  double t = 0, dt_prev = dt;
+  long step = 0;
+  int out_index = 0;
+  double t_elem = 0, t_contact = 0;
+  const double alpha = settings_.damping_per_s;
+
+  auto emit = [&](bool store_done) {
+    OutputState o;
+    o.index = out_index;
+    o.step = step;
+    o.time_s = t;
+    o.dt_s = dt;
+    o.x = &x_;
+    o.element = &elem_state_;
+    o.contact = &contact_;
+    for (std::size_t i = 0; i < ntool; ++i) {
+      o.tool_displacement_mm.push_back(tool_s_[i]);
+      o.tool_force_N.push_back(dot(tool_force_[i], model_.tools[i].motion.axis));
+    }
+    for (std::size_t c = 0; c < nclamp; ++c) {
+      o.tool_displacement_mm.push_back(clamp_d[c]);
+      o.tool_force_N.push_back(clamp_force[c]);
+    }
+    o.internal_energy_mJ = W_int;
+    o.kinetic_energy_mJ = KE;
+    o.external_work_mJ = W_ext;
+    o.contact_work_mJ = W_contact;
+    o.friction_dissipation_mJ = -W_fric;
+    o.damping_dissipation_mJ = W_damp;
+    const double scale = std::max({std::abs(W_ext), W_int + KE, 1e-30});
+    o.energy_balance_rel_error = std::abs(W_int + KE + W_damp - W_ext) / scale;
+    (void)store_done;
+    observer.on_output(o);
+    ++out_index;
+  };
+
+  auto compute_forces = [&](bool store) {
+    const auto a = Clock::now();
+    with_laws(mat, [&](const auto& ten, const auto& sh) {
+      internal_forces(ten, sh, store);
+      return 0;
+    });
+    gather_forces();
+    const auto b = Clock::now();
+    std::fill(f_ext_.begin(), f_ext_.end(), Vec3{0, 0, 0});
+    max_pen = std::max(max_pen, contact_forces(t, dt));
+    t_contact += seconds(b, Clock::now());
+    t_elem += seconds(a, b);
+  };
+
+  compute_forces(true);
+  emit(false);
+  double next_out = T / settings_.output_count;
+  double work_scale = 0;  // largest |work in| so far, for blow-up detection
+  while (t < T * (1 - 1e-12)) {
+    if (++step > settings_.max_steps)
+      throw common::NumericalError("explicit solver: more than " + std::to_string(settings_.max_steps) +
+                                   " steps at t = " + to_string_g(t) + " s (step " + to_string_g(dt) +
+                                   " s); the critical step collapsed or the duration is too long");
+    // time step from the current tangent
+    if (step % settings_.step_update_interval == 0) {
+      int e = -1;
+      const double dc = critical_step(&e);
+      dt = std::min(settings_.time_step_factor * dc, 1.25 * dt);
+      sum.min_time_step_s = std::min(sum.min_time_step_s, dt);
+    }
+    bool output_now = false;
+    if (t + dt >= next_out * (1 - 1e-9)) {
+      dt = std::max(next_out - t, 1e-3 * dt);
+      output_now = true;
+    }
+    const double dt_avg = 0.5 * (dt + dt_prev);
+    // velocities v_{n+1/2}, positions x_{n+1}
+    double dW_int = 0, dW_ext = 0, dW_c = 0, dW_d = 0, ke = 0;
+    const long n_nodes = static_cast<long>(nn);
+#pragma omp parallel for schedule(static) if (parallel_) reduction(+ : dW_int, dW_ext, dW_c, dW_d, ke)
+    for (long ni = 0; ni < n_nodes; ++ni) {
+      const std::size_t n = static_cast<std::size_t>(ni);
+      v_prev[n] = v_[n];
+      if (clamped_[n]) continue;
+      const Vec3 fd = (-alpha * mass_[n]) * v_[n];
+      const Vec3 a = (1.0 / mass_[n]) * (f_ext_[n] - f_int_[n] + fd);
+      v_[n] = v_[n] + dt_avg * a;
+      const Vec3 dx = 0.5 * dt_prev * v_prev[n] + 0.5 * dt * v_[n];
+      dW_int += dot(f_int_[n], dx);
+      dW_ext += dot(f_ext_[n], dx);
+      dW_c += dot(f_ext_[n], dx);
+      dW_d -= dot(fd, dx);
+      const Vec3 vm = 0.5 * (v_prev[n] + v_[n]);
+      ke += 0.5 * mass_[n] * dot(vm, vm);
+      x_[n] = x_[n] + dt * v_[n];
+    }
+    // clamps: prescribed positions at t + dt, reactions from the equation of motion
+    for (std::size_t c = 0; c < nclamp; ++c) {
+      const Clamp& cl = model_.clamps[c];
+      const double d1 = cl.drive(t + dt, T), d0 = clamp_d[c];
+      const double h = 1e-6 * std::max(std::abs(cl.amplitude_mm), 1.0);
+      double power_dd = 0;  // sum R . dx/dd
+      for (int ni : cl.nodes) {
+        const std::size_t n = static_cast<std::size_t>(ni);
+        const Vec3 X = model_.mesh.x0[n];
+        const Vec3 xn1 = cl.position(X, d1);
+        const Vec3 vnew = (1.0 / dt) * (xn1 - x_[n]);
+        const Vec3 R = (mass_[n] / dt_avg) * (vnew - v_prev[n]) + f_int_[n] - f_ext_[n];
+        const Vec3 dx = 0.5 * dt_prev * v_prev[n] + 0.5 * dt * vnew;
+        dW_int += dot(f_int_[n], dx);
+        dW_ext += dot(f_ext_[n] + R, dx);
+        dW_c += dot(f_ext_[n], dx);
+        const Vec3 vm = 0.5 * (v_prev[n] + vnew);
+        ke += 0.5 * mass_[n] * dot(vm, vm);
+        // conjugate force of the drive: sum R . dx/dd (for a translation, R . axis)
+        const Vec3 dxdd = cl.kind == Clamp::Kind::translation
+                              ? cl.axis
+                              : (1.0 / (2 * h)) * (cl.position(X, d0 + h) - cl.position(X, d0 - h));
+        power_dd += dot(R, dxdd);
+        v_[n] = vnew;
+        x_[n] = xn1;
+      }
+      clamp_force[c] = power_dd;
+      clamp_d[c] = d1;
+    }
+    W_fric += friction_power_ * dt_avg;
+    // tools
+    for (std::size_t i = 0; i < ntool; ++i) {
+      const Tool& tool = model_.tools[i];
+      const double s_old = tool_s_[i];
+      if (tool.motion.kind == ToolMotion::Kind::displacement) {
+        tool_s_[i] = tool.motion.amplitude * profile_value(tool.motion.profile, (t + dt) / (tool.motion.ramp_fraction * T));
+      } else if (tool.motion.kind == ToolMotion::Kind::force) {
+        const double F = tool.motion.amplitude * profile_value(tool.motion.profile, t / (tool.motion.ramp_fraction * T));
+        const double R = -dot(tool_force_[i], tool.motion.axis);  // fabric on the tool, along axis
+        const double c = tool_mass_[i] * std::sqrt(settings_.penalty_factor) / dt;  // dashpot, about half critical in full contact
+        const double a = (F + R - c * tool_v_[i]) / tool_mass_[i];
+        const double vnew = tool_v_[i] + dt_avg * a;
+        tool_s_[i] += dt * vnew;
+      }
+      tool_v_[i] = (tool_s_[i] - s_old) / dt;
+    }
+    W_int += dW_int;
+    W_ext += dW_ext;
+    W_contact += dW_c;
+    W_damp += dW_d;
+    KE = ke;
+    t += dt;
+    dt_prev = dt;
+    compute_forces(output_now);
+    // blow-up detection
+    work_scale = std::max(work_scale, std::abs(W_ext));
+    const double energy = W_int + KE;
+    if (!std::isfinite(energy) || !std::isfinite(W_ext) ||
+        (energy > settings_.blowup_energy_ratio * work_scale && energy > 1e-6)) {
+      std::size_t worst = 0;
+      double vmax = -1;
+      for (std::size_t n = 0; n < nn; ++n) {
+        const double s = std::isfinite(dot(v_[n], v_[n])) ? dot(v_[n], v_[n]) : std::numeric_limits<double>::max();
+        if (s > vmax) {
+          vmax = s;
+          worst = n;
+        }
+      }
+      int e_ctrl = -1;
+      const double dc = critical_step(&e_ctrl);
+      std::ostringstream os;
+      os << "explicit solver diverged at step " << step << ", t = " << t << " s: internal + kinetic energy "
+         << energy << " mJ against " << work_scale << " mJ of work put in (limit x" << settings_.blowup_energy_ratio
+         << "); fastest node " << worst << " at (" << x_[worst].x << ", " << x_[worst].y << ", " << x_[worst].z
+         << ") mm, speed " << std::sqrt(vmax) << " mm/s; time step " << dt << " s against a critical step of " << dc
+         << " s (element " << e_ctrl << "), factor " << settings_.time_step_factor
+         << ". Lower solver.time_step_factor (<= 0.9) or add mass scaling.";
+      throw common::NumericalError(os.str());
+    }
+    if (t > 0.1 * T && W_int > 1e-9) sum.kinetic_to_internal_max = std::max(sum.kinetic_to_internal_max, KE / W_int);
+    const double scale = std::max({std::abs(W_ext), W_int + KE, 1e-30});
+    if (t > 0.05 * T)
+      sum.energy_balance_rel_error_max = std::max(sum.energy_balance_rel_error_max, std::abs(W_int + KE + W_damp - W_ext) / scale);
+    if (output_now) {
+      emit(true);
+      next_out = T * (out_index) / settings_.output_count;
+    }
+  }
+  sum.steps = step;
+  sum.max_penetration_mm = max_pen;
+  sum.wall_time_s = seconds(t_start, Clock::now());
+  sum.time_elements_s = t_elem;
+  sum.time_contact_s = t_contact;
+  sum.time_rest_s = sum.wall_time_s - t_elem - t_contact;
+  return sum;
+}
+
+}  // namespace wovenform::macro

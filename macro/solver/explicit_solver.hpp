@@ -1,0 +1,103 @@
+#pragma once
+/// Explicit dynamic solver for woven membranes between rigid tools: central differences, lumped
+/// mass from the areal density, stable step from the current tangent, penalty contact with
+/// regularized Coulomb friction, energy balance each step, blow-up detection.
+/// The solver does no IO: it reports through a SolverObserver.
+#include <string>
+#include <vector>
+
+#include "macro/elements/woven_quad4.hpp"
+#include "macro/elements/woven_tri3.hpp"
+#include "macro/solver/model.hpp"
+
+namespace wovenform::macro {
+
+struct SolverSettings {
+  double duration_s = 0.05;            ///< simulated time of the process
+  double time_step_factor = 0.9;       ///< step = factor x critical step
+  double mass_scaling_dt_s = 0;        ///< > 0: scale element masses so the step is at least this
+  double damping_per_s = 0;            ///< mass-proportional damping coefficient alpha [1/s]
+  int output_count = 20;               ///< output steps after the initial state
+  int threads = 0;                     ///< 0: OpenMP default
+  double penalty_factor = 0.1;         ///< node penalty stiffness = factor m / dt^2
+  double friction_velocity_mm_s = 0;   ///< regularization of Coulomb friction (0: 1e-3 x tool speed)
+  int step_update_interval = 20;       ///< steps between two evaluations of the critical step
+  double blowup_energy_ratio = 10;     ///< stop when E_int + E_kin exceeds this x (work in + floor)
+  long max_steps = 50'000'000;
+};
+
+/// One output step.
+struct OutputState {
+  int index = 0;  ///< 0 = initial state
+  long step = 0;
+  double time_s = 0;
+  double dt_s = 0;
+  const std::vector<Vec3>* x = nullptr;                ///< node positions
+  const std::vector<WovenPointState>* element = nullptr;  ///< per element (quads first, then triangles)
+  const std::vector<int>* contact = nullptr;          ///< per node: 0 free, i+1 in contact with tool i
+  std::vector<double> tool_displacement_mm, tool_force_N;    ///< tools, then clamps
+  double internal_energy_mJ = 0, kinetic_energy_mJ = 0, external_work_mJ = 0, contact_work_mJ = 0;
+  double friction_dissipation_mJ = 0, damping_dissipation_mJ = 0;
+  double energy_balance_rel_error = 0;
+};
+
+class SolverObserver {
+ public:
+  virtual ~SolverObserver() = default;
+  virtual void on_output(const OutputState& s) = 0;
+};
+
+struct RunSummary {
+  long steps = 0;
+  double wall_time_s = 0;
+  double initial_time_step_s = 0, min_time_step_s = 0, critical_time_step_s = 0;
+  int controlling_element = -1;        ///< element that set the initial critical step
+  double added_mass_rel = 0;           ///< mass added by mass scaling / physical mass
+  double energy_balance_rel_error_max = 0;
+  double kinetic_to_internal_max = 0;  ///< over the stroke (after the first 10 % of the run)
+  double max_penetration_mm = 0;
+  double time_elements_s = 0, time_contact_s = 0, time_rest_s = 0;
+  int threads = 1;
+  std::vector<std::string> drive_names;  ///< tools then clamps, as in OutputState
+};
+
+class ExplicitSolver {
+ public:
+  /// Checks the model (tools inside the blank, degenerate elements): InputError.
+  ExplicitSolver(Model model, SolverSettings settings);
+  /// Runs to duration_s. Throws NumericalError (exit 3) with a diagnosis on blow-up.
+  RunSummary run(SolverObserver& observer);
+
+  const Model& model() const { return model_; }
+  std::size_t element_count() const { return qref_.size() + tref_.size(); }
+  /// Critical step [s] of the current state and the element that controls it.
+  double critical_step(int* element) const;
+  const std::vector<double>& nodal_mass() const { return mass_; }
+
+ private:
+  template <class Tension, class Shear>
+  void internal_forces(const Tension& tension, const Shear& shear, bool store_state);
+  template <class Tension, class Shear>
+  double critical_step_impl(const Tension& tension, const Shear& shear, int* element) const;
+  void gather_forces();
+  double contact_forces(double t, double dt);  ///< returns the max penetration
+  void setup_mass();
+
+  Model model_;
+  SolverSettings settings_;
+  std::vector<QuadRef> qref_;
+  std::vector<TriRef> tref_;
+  std::vector<double> mass_, physical_mass_;
+  std::vector<double> elem_scale_;  ///< mass-scaling factor per element
+  std::vector<Vec3> x_, v_, f_int_, f_ext_, elem_force_;
+  std::vector<WovenPointState> elem_state_;
+  std::vector<int> gather_offset_, gather_slot_, contact_;
+  std::vector<char> clamped_;
+  // tool state
+  std::vector<double> tool_s_, tool_v_, tool_mass_;
+  std::vector<Vec3> tool_force_;  ///< force of each tool on the fabric
+  double friction_power_ = 0;
+  bool parallel_ = true;
+};
+
+}  // namespace wovenform::macro

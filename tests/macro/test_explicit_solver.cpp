@@ -1,0 +1,136 @@
+// Verification of the explicit solver on cases with exact answers.
+#include "macro/solver/explicit_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "common/errors.hpp"
+
+using namespace wovenform::macro;
+
+namespace {
+struct Recorder : SolverObserver {
+  std::vector<OutputState> out;
+  std::vector<std::vector<WovenPointState>> elements;
+  std::vector<std::vector<Vec3>> x;
+  void on_output(const OutputState& s) override {
+    out.push_back(s);
+    elements.push_back(*s.element);
+    x.push_back(*s.x);
+  }
+};
+
+WovenMaterial glass_like(double k, std::vector<double> shear) {
+  WovenMaterial m;
+  m.linear = {k, k};
+  m.polynomial.c = std::move(shear);
+  m.warp_spacing_mm = 5;
+  m.weft_spacing_mm = 5;
+  m.areal_density_t_per_mm2 = 7.43e-10;  // 743 g/m^2
+  return m;
+}
+
+std::vector<int> nodes_where(const FabricMesh& m, auto pred) {
+  std::vector<int> r;
+  for (std::size_t i = 0; i < m.x0.size(); ++i)
+    if (pred(m.x0[i])) r.push_back(static_cast<int>(i));
+  return r;
+}
+
+Model strip_model(double elem) {
+  Model model;
+  model.mesh = mesh_rectangle({100, 20, {50, 0, 0}, elem, 0, false});
+  model.material = glass_like(2000, {0.05});
+  Clamp left{"left", nodes_where(model.mesh, [](Vec3 p) { return p.x < 1e-9; })};
+  left.axis = {1, 0, 0};
+  Clamp right{"right", nodes_where(model.mesh, [](Vec3 p) { return p.x > 100 - 1e-9; })};
+  right.axis = {1, 0, 0};
+  right.amplitude_mm = 2.0;
+  right.ramp_fraction = 0.7;
+  model.clamps = {left, right};
+  return model;
+}
+}  // namespace
+
+TEST(ExplicitSolver, UniaxialStripReactionIsYarnsTimesTension) {
+  Model model = strip_model(5);
+  SolverSettings s;
+  s.duration_s = 0.01;
+  s.damping_per_s = 200;
+  s.output_count = 10;
+  ExplicitSolver solver(model, s);
+  Recorder rec;
+  const RunSummary sum = solver.run(rec);
+  const double eps = std::log(1.02);
+  const double expected = 20.0 / 5.0 * 2000 * eps;  // 4 yarns x T(eps)
+  const double F = rec.out.back().tool_force_N[1];
+  EXPECT_NEAR(F / expected, 1.0, 0.005) << "F = " << F << " N, expected " << expected;
+  EXPECT_NEAR(rec.out.back().tool_force_N[0], -F, 0.005 * expected);
+  EXPECT_LT(sum.energy_balance_rel_error_max, 0.02);
+  for (const auto& e : rec.elements.back()) EXPECT_NEAR(e.e11, eps, 1e-3);
+}
+
+TEST(ExplicitSolver, StableAtPointNineOfTheReportedStepAndStopsAtOnePointFive) {
+  Model model = strip_model(5);
+  model.clamps[1].amplitude_mm = 0.5;
+  SolverSettings s;
+  s.duration_s = 0.004;
+  s.time_step_factor = 0.9;
+  Recorder rec;
+  ExplicitSolver ok(model, s);
+  const RunSummary sum = ok.run(rec);
+  // a short, sudden pull excites the highest modes: the balance holds to a few % only
+  EXPECT_LT(sum.energy_balance_rel_error_max, 0.05) << sum.energy_balance_rel_error_max;
+  s.time_step_factor = 1.5;
+  ExplicitSolver bad(model, s);
+  Recorder rec2;
+  try {
+    bad.run(rec2);
+    FAIL() << "the run at 1.5 x the critical step did not stop";
+  } catch (const wovenform::common::NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("diverged at step"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("critical step"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ExplicitSolver, PictureFrameReactionReproducesTheShearLaw) {
+  // Frame side L = fabric side; every boundary node moves with the frame, the inside is free.
+  const double L = 140;
+  Model model;
+  // Quasi-static: the crosshead force also accelerates the fabric, so the test runs slow enough
+  // (3 s) that the kinetic power stays below 0.5 % of the shear power from 2 deg on.
+  model.mesh = mesh_rectangle({L, L, {L / 2, L / 2, 0}, 20, 0, false});
+  model.material = glass_like(1000, {0.6, -0.9, 1.6});  // per 25 mm^2 cell: stiffening with gamma
+  Clamp frame{"frame", nodes_where(model.mesh, [&](Vec3 p) {
+                return p.x < 1e-9 || p.y < 1e-9 || p.x > L - 1e-9 || p.y > L - 1e-9;
+              })};
+  frame.kind = Clamp::Kind::picture_frame;
+  frame.hinge = {0, 0, 0};
+  frame.frame_side_mm = L;
+  // crosshead displacement for gamma = 62 deg
+  const double gmax = 62 * std::numbers::pi / 180;
+  frame.amplitude_mm = 2 * L * std::cos(0.5 * (0.5 * std::numbers::pi - gmax)) - std::numbers::sqrt2 * L;
+  frame.profile = Profile::smooth;
+  model.clamps = {frame};
+  SolverSettings s;
+  s.duration_s = 3;
+  s.output_count = 120;
+  ExplicitSolver solver(model, s);
+  Recorder rec;
+  solver.run(rec);
+  const double S = L * L, cell = 25.0;
+  int checked = 0;
+  for (const auto& o : rec.out) {
+    const double d = o.tool_displacement_mm[0];
+    const double g = picture_frame_gamma(L, d);
+    if (g < 2 * std::numbers::pi / 180 || g > 60.5 * std::numbers::pi / 180) continue;
+    const double phi = 0.5 * std::numbers::pi - g;
+    const double Cs = o.tool_force_N[0] * L * std::sin(0.5 * phi) / S;  // N mm / mm^2
+    const double C_in = model.material.polynomial(g) / cell;
+    EXPECT_NEAR(Cs / C_in, 1.0, 0.005) << "at " << g * 180 / std::numbers::pi << " deg";
+    ++checked;
+  }
+  EXPECT_GT(checked, 80);
+}
