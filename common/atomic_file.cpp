@@ -14,8 +14,8 @@ void commit_partial(const std::string& path) {
   std::error_code ec;
   std::filesystem::rename(partial_path(path), path, ec);
   if (ec)
-    throw std::runtime_error(path + ": cannot rename " + partial_path(path) + " to it: " +
-                             ec.message());
+    throw std::runtime_error(path + ": cannot rename " + partial_path(path) +
+                             " to it: " + ec.message());
 }
 
 void write_text_atomic(const std::string& path, const std::string& content) {
@@ -27,8 +27,8 @@ void write_text_atomic(const std::string& path, const std::string& content) {
 AtomicOfstream::AtomicOfstream(const std::string& path)
     : path_(path), out_(partial_path(path), std::ios::binary | std::ios::trunc) {
   if (!out_)
-    throw std::runtime_error(partial_path(path) + ": cannot open for writing: " +
-                             std::strerror(errno));
+    throw std::runtime_error(partial_path(path) +
+                             ": cannot open for writing: " + std::strerror(errno));
 }
 
 void AtomicOfstream::commit() {

@@ -110,7 +110,8 @@ const std::map<char32_t, std::array<std::uint8_t, glyph_height>>& glyphs() {
       for (int r = 0; r < glyph_height; ++r)
         if (const char* row = g.rows[static_cast<std::size_t>(r)])
           for (int col = 0; col < glyph_width && row[col]; ++col)
-            if (row[col] == '#') bits[static_cast<std::size_t>(r)] |= static_cast<std::uint8_t>(1u << col);
+            if (row[col] == '#')
+              bits[static_cast<std::size_t>(r)] |= static_cast<std::uint8_t>(1u << col);
       m[g.c] = bits;
     }
     return m;
@@ -134,7 +135,11 @@ std::vector<char32_t> decode_utf8(const std::string& s) {
   std::vector<char32_t> out;
   for (std::size_t i = 0; i < s.size();) {
     const auto b = static_cast<unsigned char>(s[i]);
-    int extra = b < 0x80 ? 0 : (b >> 5) == 0x6 ? 1 : (b >> 4) == 0xE ? 2 : (b >> 3) == 0x1E ? 3 : -1;
+    int extra = b < 0x80           ? 0
+                : (b >> 5) == 0x6  ? 1
+                : (b >> 4) == 0xE  ? 2
+                : (b >> 3) == 0x1E ? 3
+                                   : -1;
     if (extra < 0 || (extra > 0 && i + static_cast<std::size_t>(extra) >= s.size())) {
       out.push_back(U'\uFFFD');
       ++i;

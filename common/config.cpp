@@ -96,7 +96,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   for (std::size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
     std::swap(prev, cur);
   }
   return prev[b.size()];
@@ -104,9 +105,9 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 const std::set<std::string>& known_keywords() {
   static const std::set<std::string> k{
-      "type",      "properties", "required", "additionalProperties", "minimum",   "maximum",
+      "type", "properties", "required", "additionalProperties", "minimum", "maximum",
       "exclusiveMinimum", "exclusiveMaximum", "enum", "const", "items", "minItems", "maxItems",
-      "minLength", "maxLength",  "default",  "oneOf", "anyOf", "$ref",
+      "minLength", "maxLength", "default", "oneOf", "anyOf", "$ref",
       // annotations, ignored
       "description", "title", "$schema", "$id", "$comment", "examples", "units", "definitions"};
   return k;
@@ -123,7 +124,8 @@ class Validator {
       if (!schema.get<bool>()) fail(ptr, short_dump(v), "nothing here (not allowed by the schema)");
       return;
     }
-    if (!schema.is_object()) throw std::logic_error("schema: a schema must be an object or boolean");
+    if (!schema.is_object())
+      throw std::logic_error("schema: a schema must be an object or boolean");
     for (auto it = schema.begin(); it != schema.end(); ++it)
       if (!known_keywords().count(it.key()))
         throw std::logic_error("schema: unsupported keyword \"" + it.key() + "\" (used for " +
@@ -215,7 +217,8 @@ class Validator {
       fail(ptr, short_dump(json(str)),
            "a string of at least " + s["minLength"].dump() + " characters");
     if (s.contains("maxLength") && str.size() > s["maxLength"].get<std::size_t>())
-      fail(ptr, short_dump(json(str)), "a string of at most " + s["maxLength"].dump() + " characters");
+      fail(ptr, short_dump(json(str)),
+           "a string of at most " + s["maxLength"].dump() + " characters");
   }
 
   void check_array(json& v, const json& s, const std::string& ptr) const {
@@ -242,7 +245,8 @@ class Validator {
       if (ps.is_object() && ps.contains("default")) v[it.key()] = ps["default"];
     }
     // Unknown keys first: a misspelt required key is best reported with "did you mean".
-    const bool closed = s.contains("additionalProperties") && s["additionalProperties"].is_boolean() &&
+    const bool closed = s.contains("additionalProperties") &&
+                        s["additionalProperties"].is_boolean() &&
                         !s["additionalProperties"].get<bool>();
     if (closed)
       for (auto it = v.begin(); it != v.end(); ++it)
@@ -274,7 +278,8 @@ class Validator {
     }
     if (names.empty()) return "no keys here";
     std::string out = "one of: " + join(names, ", ");
-    if (best_d <= std::max<std::size_t>(2, key.size() / 4)) out += " (did you mean \"" + best + "\"?)";
+    if (best_d <= std::max<std::size_t>(2, key.size() / 4))
+      out += " (did you mean \"" + best + "\"?)";
     return out;
   }
 
@@ -290,7 +295,8 @@ class Validator {
     return nullptr;
   }
 
-  void check_alternatives(json& v, const json& alts, const std::string& ptr, bool exactly_one) const {
+  void check_alternatives(json& v, const json& alts, const std::string& ptr,
+                          bool exactly_one) const {
     if (!alts.is_array() || alts.empty())
       throw std::logic_error("schema: oneOf/anyOf must be a non-empty array");
     // Discriminated by "kind": validate against the matching branch only, report its error.
@@ -372,7 +378,9 @@ json parse_json_file(const std::string& path) {
   };
   const json::parser_callback_t on_event = [&](int, json::parse_event_t event, json& parsed) {
     switch (event) {
-      case json::parse_event_t::object_start: frames.emplace_back(); break;
+      case json::parse_event_t::object_start:
+        frames.emplace_back();
+        break;
       case json::parse_event_t::array_start:
         frames.emplace_back();
         frames.back().array = true;
@@ -414,8 +422,8 @@ json parse_json_file(const std::string& path) {
     const auto col = msg.find("column ");
     const auto colon = col == std::string::npos ? msg.find("] ") : msg.find(": ", col);
     if (colon != std::string::npos) msg = msg.substr(colon + 2);
-    throw InputError(path + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
-                     ": " + msg);
+    throw InputError(path + ": line " + std::to_string(line) + ", column " +
+                     std::to_string(column) + ": " + msg);
   }
 }
 

@@ -9,9 +9,8 @@
 /// is a schema bug and throws std::logic_error, so a typo never silently switches a check off.
 ///
 /// Errors in the document throw InputError "FILE: at /json/pointer: got VALUE, expected WHAT".
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace wovenform::common {
 

@@ -12,7 +12,9 @@
 namespace wovenform::common {
 
 CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns, int digits)
-    : path_(path), n_columns_(columns.size()), digits_(digits),
+    : path_(path),
+      n_columns_(columns.size()),
+      digits_(digits),
       out_(std::make_unique<AtomicOfstream>(path)) {
   if (columns.empty()) throw std::invalid_argument(path + ": a CSV file needs at least one column");
   if (digits < 1 || digits > 17) throw std::invalid_argument(path + ": digits must be in 1..17");
@@ -85,7 +87,8 @@ CsvTable read_csv(const std::string& path) {
     lines.push_back(line);
   }
   while (!lines.empty() && lines.back().empty()) lines.pop_back();
-  if (lines.empty()) throw InputError(path, "line 1", "an empty file", "a header line of column names");
+  if (lines.empty())
+    throw InputError(path, "line 1", "an empty file", "a header line of column names");
   CsvTable t;
   t.columns = split_fields(lines[0], path, 1);
   for (auto& c : t.columns) {
@@ -109,9 +112,10 @@ std::vector<double> column_as_double(const CsvTable& table, const std::string& n
   while (c < table.columns.size() && table.columns[c] != name) ++c;
   if (c == table.columns.size()) {
     std::string known;
-    for (std::size_t i = 0; i < table.columns.size(); ++i) known += (i ? ", " : "") + table.columns[i];
-    throw InputError(file, "line 1", "no column \"" + name + "\"", "a column \"" + name +
-                     "\" (the header has: " + known + ")");
+    for (std::size_t i = 0; i < table.columns.size(); ++i)
+      known += (i ? ", " : "") + table.columns[i];
+    throw InputError(file, "line 1", "no column \"" + name + "\"",
+                     "a column \"" + name + "\" (the header has: " + known + ")");
   }
   std::vector<double> out;
   out.reserve(table.rows.size());

@@ -45,15 +45,18 @@ std::string shape_text(const std::vector<std::size_t>& d) {
 
 }  // namespace
 
-H5File::H5File(const std::string& path, Mode mode) : path_(path), writable_(mode == Mode::truncate) {
+H5File::H5File(const std::string& path, Mode mode)
+    : path_(path), writable_(mode == Mode::truncate) {
   silence_hdf5();
   if (mode == Mode::read) {
     if (!std::filesystem::exists(path))
       throw InputError(path + ": cannot open: no such file, expected an HDF5 file");
     if (H5Fis_hdf5(path.c_str()) <= 0)
-      throw InputError(path + ": not an HDF5 file (corrupt or another format), expected an HDF5 file");
+      throw InputError(path +
+                       ": not an HDF5 file (corrupt or another format), expected an HDF5 file");
     file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file_ < 0) throw InputError(path + ": HDF5 cannot open the file, expected a readable HDF5 file");
+    if (file_ < 0)
+      throw InputError(path + ": HDF5 cannot open the file, expected a readable HDF5 file");
   } else {
     file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (file_ < 0) throw std::runtime_error(path + ": cannot create HDF5 file");
@@ -108,8 +111,9 @@ void write_dataset(hid_t file, const std::string& fpath, const std::string& name
   Id space(dims.empty() ? H5Screate(H5S_SCALAR)
                         : H5Screate_simple(static_cast<int>(hd.size()), hd.data(), nullptr),
            H5Sclose);
-  Id ds(H5Dcreate2(file, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-        H5Dclose);
+  Id ds(
+      H5Dcreate2(file, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
   if (!space.ok() || !ds.ok()) throw std::runtime_error(fpath + ": cannot create dataset " + name);
   if (n > 0 && H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     throw std::runtime_error(fpath + ": cannot write dataset " + name);
@@ -124,7 +128,8 @@ void H5File::write(const std::string& dataset, const std::vector<double>& data,
 
 void H5File::write(const std::string& dataset, const std::vector<int>& data,
                    const std::vector<std::size_t>& dims) {
-  write_dataset(file_, path_, dataset, data.data(), data.size(), dims, H5T_STD_I32LE, H5T_NATIVE_INT);
+  write_dataset(file_, path_, dataset, data.data(), data.size(), dims, H5T_STD_I32LE,
+                H5T_NATIVE_INT);
 }
 
 std::vector<std::size_t> H5File::dims(const std::string& dataset) const {
@@ -164,7 +169,8 @@ std::vector<double> H5File::read_doubles(const std::string& dataset,
   return read_numeric<double>(file_, path_, dataset, d, H5T_NATIVE_DOUBLE);
 }
 
-std::vector<int> H5File::read_ints(const std::string& dataset, std::vector<std::size_t>* shape) const {
+std::vector<int> H5File::read_ints(const std::string& dataset,
+                                   std::vector<std::size_t>* shape) const {
   const auto d = dims(dataset);
   if (shape) *shape = d;
   return read_numeric<int>(file_, path_, dataset, d, H5T_NATIVE_INT);

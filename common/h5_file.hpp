@@ -38,7 +38,8 @@ class H5File {
   /// Reads a numeric dataset (converted to double / int); its shape goes to *dims if given.
   std::vector<double> read_doubles(const std::string& dataset,
                                    std::vector<std::size_t>* dims = nullptr) const;
-  std::vector<int> read_ints(const std::string& dataset, std::vector<std::size_t>* dims = nullptr) const;
+  std::vector<int> read_ints(const std::string& dataset,
+                             std::vector<std::size_t>* dims = nullptr) const;
   /// Shape of a dataset.
   std::vector<std::size_t> dims(const std::string& dataset) const;
 

@@ -16,8 +16,8 @@ namespace wovenform::common {
 
 Image::Image(int width, int height, Rgb background) : w_(width), h_(height) {
   if (width <= 0 || height <= 0 || width > 1 << 15 || height > 1 << 15)
-    throw std::invalid_argument("image size " + std::to_string(width) + " x " + std::to_string(height) +
-                                ", expected 1..32768 pixels each way");
+    throw std::invalid_argument("image size " + std::to_string(width) + " x " +
+                                std::to_string(height) + ", expected 1..32768 pixels each way");
   const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   px_.assign(n, background);
   depth_.assign(n, std::numeric_limits<double>::infinity());
@@ -30,9 +30,10 @@ void Image::set(int x, int y, Rgb c) {
 
 Rgb Image::get(int x, int y) const {
   if (x < 0 || y < 0 || x >= w_ || y >= h_)
-    throw std::out_of_range("pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") outside " +
-                            std::to_string(w_) + " x " + std::to_string(h_));
-  return px_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)];
+    throw std::out_of_range("pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                            ") outside " + std::to_string(w_) + " x " + std::to_string(h_));
+  return px_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) +
+             static_cast<std::size_t>(x)];
 }
 
 void Image::triangle(const double x[3], const double y[3], const double depth[3], const Rgb c[3]) {
@@ -53,7 +54,8 @@ void Image::triangle(const double x[3], const double y[3], const double depth[3]
       const double b2 = 1.0 - b0 - b1;
       if (b0 < 0 || b1 < 0 || b2 < -1e-12) continue;
       const double d = b0 * depth[0] + b1 * depth[1] + b2 * depth[2];
-      const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(i);
+      const std::size_t k =
+          static_cast<std::size_t>(j) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(i);
       if (!(d < depth_[k])) continue;
       depth_[k] = d;
       auto mix = [&](unsigned char Rgb::*ch) {
@@ -72,7 +74,8 @@ void Image::line(double x0, double y0, double x1, double y1, Rgb c) {
   const double steps = std::min(n, 4.0 * (w_ + h_));
   for (int s = 0; s <= static_cast<int>(steps); ++s) {
     const double t = steps > 0 ? s / steps : 0.0;
-    set(static_cast<int>(std::floor(x0 + t * (x1 - x0))), static_cast<int>(std::floor(y0 + t * (y1 - y0))), c);
+    set(static_cast<int>(std::floor(x0 + t * (x1 - x0))),
+        static_cast<int>(std::floor(y0 + t * (y1 - y0))), c);
   }
 }
 
@@ -121,8 +124,8 @@ void put_chunk(std::string& out, const char type[5], const std::string& data) {
   put_u32(out, static_cast<std::uint32_t>(data.size()));
   const std::string body = std::string(type, 4) + data;
   out += body;
-  put_u32(out, static_cast<std::uint32_t>(
-                   crc32(0L, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+  put_u32(out, static_cast<std::uint32_t>(crc32(0L, reinterpret_cast<const Bytef*>(body.data()),
+                                                static_cast<uInt>(body.size()))));
 }
 }  // namespace
 
@@ -133,7 +136,8 @@ std::string Image::png_bytes() const {
   for (int j = 0; j < h_; ++j) {
     raw += '\0';
     for (int i = 0; i < w_; ++i) {
-      const Rgb p = px_[static_cast<std::size_t>(j) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(i)];
+      const Rgb p = px_[static_cast<std::size_t>(j) * static_cast<std::size_t>(w_) +
+                        static_cast<std::size_t>(i)];
       raw += static_cast<char>(p.r);
       raw += static_cast<char>(p.g);
       raw += static_cast<char>(p.b);
@@ -141,15 +145,17 @@ std::string Image::png_bytes() const {
   }
   uLongf zlen = compressBound(static_cast<uLong>(raw.size()));
   std::string z(zlen, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &zlen, reinterpret_cast<const Bytef*>(raw.data()),
-                static_cast<uLong>(raw.size()), 6) != Z_OK)
+  if (compress2(reinterpret_cast<Bytef*>(z.data()), &zlen,
+                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
+                6) != Z_OK)
     throw std::runtime_error("png: zlib compression failed");
   z.resize(zlen);
 
   std::string ihdr;
   put_u32(ihdr, static_cast<std::uint32_t>(w_));
   put_u32(ihdr, static_cast<std::uint32_t>(h_));
-  ihdr += std::string("\x08\x02\x00\x00\x00", 5);  // 8 bit, RGB, deflate, adaptive filters, no interlace
+  ihdr += std::string("\x08\x02\x00\x00\x00",
+                      5);  // 8 bit, RGB, deflate, adaptive filters, no interlace
   std::string out("\x89PNG\r\n\x1a\n", 8);
   put_chunk(out, "IHDR", ihdr);
   put_chunk(out, "IDAT", z);
@@ -162,9 +168,15 @@ void Image::write_png(const std::string& path) const { write_text_atomic(path, p
 Rgb colormap(double t) {
   if (std::isnan(t)) return {128, 128, 128};
   // Ten stops along viridis (sRGB), interpolated linearly.
-  static const std::array<Rgb, 10> stops{{{0x44, 0x01, 0x54}, {0x48, 0x28, 0x78}, {0x3e, 0x49, 0x89},
-                                          {0x31, 0x68, 0x8e}, {0x26, 0x82, 0x8e}, {0x1f, 0x9e, 0x89},
-                                          {0x35, 0xb7, 0x79}, {0x6e, 0xce, 0x58}, {0xb5, 0xde, 0x2b},
+  static const std::array<Rgb, 10> stops{{{0x44, 0x01, 0x54},
+                                          {0x48, 0x28, 0x78},
+                                          {0x3e, 0x49, 0x89},
+                                          {0x31, 0x68, 0x8e},
+                                          {0x26, 0x82, 0x8e},
+                                          {0x1f, 0x9e, 0x89},
+                                          {0x35, 0xb7, 0x79},
+                                          {0x6e, 0xce, 0x58},
+                                          {0xb5, 0xde, 0x2b},
                                           {0xfd, 0xe7, 0x25}}};
   const double s = std::clamp(t, 0.0, 1.0) * (stops.size() - 1);
   const std::size_t i = std::min(static_cast<std::size_t>(s), stops.size() - 2);
@@ -172,7 +184,8 @@ Rgb colormap(double t) {
   auto lerp = [&](unsigned char a, unsigned char b) {
     return static_cast<unsigned char>(std::lround(a + f * (b - a)));
   };
-  return {lerp(stops[i].r, stops[i + 1].r), lerp(stops[i].g, stops[i + 1].g), lerp(stops[i].b, stops[i + 1].b)};
+  return {lerp(stops[i].r, stops[i + 1].r), lerp(stops[i].g, stops[i + 1].g),
+          lerp(stops[i].b, stops[i + 1].b)};
 }
 
 namespace {
@@ -185,10 +198,11 @@ double nice_step(double span, int target) {
 }
 }  // namespace
 
-void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax, const std::string& title) {
+void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax,
+              const std::string& title) {
   if (!std::isfinite(vmin) || !std::isfinite(vmax))
-    throw std::invalid_argument("colorbar: range " + std::to_string(vmin) + " .. " + std::to_string(vmax) +
-                                ", expected finite values");
+    throw std::invalid_argument("colorbar: range " + std::to_string(vmin) + " .. " +
+                                std::to_string(vmax) + ", expected finite values");
   if (vmax < vmin) std::swap(vmin, vmax);
   if (vmax == vmin) {
     const double pad = vmin == 0 ? 0.5 : 0.5 * std::abs(vmin);
@@ -215,7 +229,8 @@ void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax, 
   const double step = nice_step(vmax - vmin, ticks);
   const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
   for (double v = std::ceil(vmin / step - 1e-9) * step; v <= vmax + 1e-9 * step; v += step) {
-    const int j = static_cast<int>(std::lround(bottom - (v - vmin) / (vmax - vmin) * (bottom - top)));
+    const int j =
+        static_cast<int>(std::lround(bottom - (v - vmin) / (vmax - vmin) * (bottom - top)));
     img.line(x + bar_w, j, x + bar_w + 3 * s, j, black);
     char label[32];
     std::snprintf(label, sizeof label, "%.*f", decimals, std::abs(v) < 1e-12 * step ? 0.0 : v);

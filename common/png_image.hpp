@@ -52,6 +52,7 @@ Rgb colormap(double t);
 
 /// Draws a vertical colour bar with tick labels and a title (e.g. "shear angle (deg)") in the
 /// given box (x, y top-left, w x h pixels); vmax at the top.
-void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax, const std::string& title);
+void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax,
+              const std::string& title);
 
 }  // namespace wovenform::common

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 #include "common/atomic_file.hpp"
@@ -42,13 +41,16 @@ UniformGrid uniform_grid(const std::vector<double>& x, const std::string& file,
     throw InputError(file, where, std::to_string(x.size()) + " grid points", "at least 2");
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]))
-      throw InputError(file, where + " [" + std::to_string(i) + "]", to_string_g(x[i]), "a finite number");
+      throw InputError(file, where + " [" + std::to_string(i) + "]", to_string_g(x[i]),
+                       "a finite number");
   const int n = static_cast<int>(x.size());
   const double x0 = x.front(), dx = (x.back() - x.front()) / (n - 1);
   if (!(dx > 0))
-    throw InputError(file, where, "a grid from " + to_string_g(x.front()) + " to " + to_string_g(x.back()),
+    throw InputError(file, where,
+                     "a grid from " + to_string_g(x.front()) + " to " + to_string_g(x.back()),
                      "an increasing grid");
-  const double tol = 1e-9 * std::max({std::abs(x.front()), std::abs(x.back()), x.back() - x.front()});
+  const double tol =
+      1e-9 * std::max({std::abs(x.front()), std::abs(x.back()), x.back() - x.front()});
   for (int i = 0; i < n; ++i) {
     const double expect = x0 + i * dx;
     if (std::abs(x[static_cast<std::size_t>(i)] - expect) > tol)
@@ -61,15 +63,17 @@ UniformGrid uniform_grid(const std::vector<double>& x, const std::string& file,
 }
 
 void write_tables_h5(const std::string& path, const MaterialTables& t) {
-  if (t.t11_N.nx() != t.t22_N.nx() || t.t11_N.ny() != t.t22_N.ny() || t.t11_N.x0() != t.t22_N.x0() ||
-      t.t11_N.dx() != t.t22_N.dx() || t.t11_N.y0() != t.t22_N.y0() || t.t11_N.dy() != t.t22_N.dy())
+  if (t.t11_N.nx() != t.t22_N.nx() || t.t11_N.ny() != t.t22_N.ny() ||
+      t.t11_N.x0() != t.t22_N.x0() || t.t11_N.dx() != t.t22_N.dx() ||
+      t.t11_N.y0() != t.t22_N.y0() || t.t11_N.dy() != t.t22_N.dy())
     throw std::invalid_argument(path + ": T11 and T22 must share one strain grid");
   if (t.t11_N.below() != t.t22_N.below() || t.t11_N.above() != t.t22_N.above())
     throw std::invalid_argument(path + ": T11 and T22 must share one outside policy");
   const std::string tmp = partial_path(path);
   try {
     H5File f(tmp, H5File::Mode::truncate);
-    const auto nx = static_cast<std::size_t>(t.t11_N.nx()), ny = static_cast<std::size_t>(t.t11_N.ny());
+    const auto nx = static_cast<std::size_t>(t.t11_N.nx()),
+               ny = static_cast<std::size_t>(t.t11_N.ny());
     f.create_group("/tension");
     f.create_group("/shear");
     f.write("/tension/strain_warp", t.t11_N.grid_x(), {nx});
@@ -100,7 +104,8 @@ MaterialTables read_tables_h5(const std::string& path) {
     std::vector<std::size_t> d;
     auto v = f.read_doubles(name, &d);
     if (d.size() != 1)
-      throw InputError(path, name, "a dataset of rank " + std::to_string(d.size()), "a 1-D dataset");
+      throw InputError(path, name, "a dataset of rank " + std::to_string(d.size()),
+                       "a 1-D dataset");
     return v;
   };
   auto policy = [&](const std::string& group, const char* which, Outside dflt) {
@@ -115,11 +120,14 @@ MaterialTables read_tables_h5(const std::string& path) {
   for (const char* name : {"/tension/T11_N", "/tension/T22_N"}) {
     std::vector<std::size_t> d;
     auto z = f.read_doubles(name, &d);
-    if (d != std::vector<std::size_t>{static_cast<std::size_t>(gx.n), static_cast<std::size_t>(gy.n)})
-      throw InputError(path, name, "shape " + (d.size() == 2 ? std::to_string(d[0]) + " x " + std::to_string(d[1])
-                                                             : "of rank " + std::to_string(d.size())),
-                       "shape " + std::to_string(gx.n) + " x " + std::to_string(gy.n) +
-                           " (strain_warp x strain_weft)");
+    if (d !=
+        std::vector<std::size_t>{static_cast<std::size_t>(gx.n), static_cast<std::size_t>(gy.n)})
+      throw InputError(
+          path, name,
+          "shape " + (d.size() == 2 ? std::to_string(d[0]) + " x " + std::to_string(d[1])
+                                    : "of rank " + std::to_string(d.size())),
+          "shape " + std::to_string(gx.n) + " x " + std::to_string(gy.n) +
+              " (strain_warp x strain_weft)");
     Table2D tab(gx.x0, gx.dx, gx.n, gy.x0, gy.dx, gy.n, std::move(z), tb, ta, path + " " + name);
     (std::string(name) == "/tension/T11_N" ? t.t11_N : t.t22_N) = std::move(tab);
   }
@@ -134,7 +142,8 @@ MaterialTables read_tables_h5(const std::string& path) {
   t.weft_spacing_mm = f.attribute_double("/", "weft_spacing_mm");
   const std::string prefix = "provenance_";
   for (const auto& name : f.attribute_names("/"))
-    if (name.rfind(prefix, 0) == 0) t.provenance[name.substr(prefix.size())] = f.attribute_string("/", name);
+    if (name.rfind(prefix, 0) == 0)
+      t.provenance[name.substr(prefix.size())] = f.attribute_string("/", name);
   check_material_tables(t, path);
   return t;
 }
@@ -153,15 +162,18 @@ void write_tables_csv(const std::string& dir, const MaterialTables& t) {
   {
     CsvWriter w(d + "shear.csv", {"gamma_rad", "shear_angle_deg", "C_Nmm"}, 17);
     const auto g = t.c_Nmm.grid();
-    for (std::size_t i = 0; i < g.size(); ++i) w.row({g[i], g[i] * 180.0 / pi, t.c_Nmm.values()[i]});
+    for (std::size_t i = 0; i < g.size(); ++i)
+      w.row({g[i], g[i] * 180.0 / pi, t.c_Nmm.values()[i]});
     w.commit();
   }
   nlohmann::json meta = {
       {"warp_spacing_mm", t.warp_spacing_mm},
       {"weft_spacing_mm", t.weft_spacing_mm},
       {"units", units_text},
-      {"tension", {{"below", outside_name(t.t11_N.below())}, {"above", outside_name(t.t11_N.above())}}},
-      {"shear", {{"below", outside_name(t.c_Nmm.below())}, {"above", outside_name(t.c_Nmm.above())}}},
+      {"tension",
+       {{"below", outside_name(t.t11_N.below())}, {"above", outside_name(t.t11_N.above())}}},
+      {"shear",
+       {{"below", outside_name(t.c_Nmm.below())}, {"above", outside_name(t.c_Nmm.above())}}},
       {"provenance", t.provenance}};
   write_text_atomic(d + "tables.json", meta.dump(2) + "\n");
 }
@@ -184,10 +196,14 @@ MaterialTables read_tables_csv(const std::string& dir) {
         {"units", {{"type", "string"}}},
         {"tension", policy_schema},
         {"shear", policy_schema},
-        {"provenance", {{"type", "object"}, {"additionalProperties", {{"type", "string"}}},
-                        {"default", nlohmann::json::object()}}}}}};
+        {"provenance",
+         {{"type", "object"},
+          {"additionalProperties", {{"type", "string"}}},
+          {"default", nlohmann::json::object()}}}}}};
   const auto meta = validate(parse_json_file(meta_path), meta_schema, meta_path);
-  auto policy = [](const std::string& s) { return s == "clamp" ? Outside::clamp : Outside::linear; };
+  auto policy = [](const std::string& s) {
+    return s == "clamp" ? Outside::clamp : Outside::linear;
+  };
 
   const CsvTable tc = read_csv(tension_path);
   const auto ew = column_as_double(tc, "eps_warp", tension_path);
@@ -198,8 +214,9 @@ MaterialTables read_tables_csv(const std::string& dir) {
   std::size_t ny = 1;
   while (ny < ef.size() && ew[ny] == ew[0]) ++ny;
   if (ef.empty() || ef.size() % ny != 0)
-    throw InputError(tension_path, "line 2", std::to_string(ef.size()) + " rows",
-                     "a full grid: rows with eps_weft varying fastest, a multiple of " + std::to_string(ny));
+    throw InputError(
+        tension_path, "line 2", std::to_string(ef.size()) + " rows",
+        "a full grid: rows with eps_weft varying fastest, a multiple of " + std::to_string(ny));
   const std::size_t nx = ef.size() / ny;
   std::vector<double> gx(nx), gy(ef.begin(), ef.begin() + static_cast<long>(ny));
   for (std::size_t i = 0; i < nx; ++i) {
@@ -207,23 +224,28 @@ MaterialTables read_tables_csv(const std::string& dir) {
     for (std::size_t j = 0; j < ny; ++j) {
       const std::size_t r = i * ny + j;
       if (ew[r] != gx[i] || ef[r] != gy[j])
-        throw InputError(tension_path, "line " + std::to_string(r + 2),
-                         "(eps_warp, eps_weft) = (" + to_string_g(ew[r]) + ", " + to_string_g(ef[r]) + ")",
-                         "(" + to_string_g(gx[i]) + ", " + to_string_g(gy[j]) +
-                             "): a full grid, eps_weft varying fastest");
+        throw InputError(
+            tension_path, "line " + std::to_string(r + 2),
+            "(eps_warp, eps_weft) = (" + to_string_g(ew[r]) + ", " + to_string_g(ef[r]) + ")",
+            "(" + to_string_g(gx[i]) + ", " + to_string_g(gy[j]) +
+                "): a full grid, eps_weft varying fastest");
     }
   }
   const auto ux = uniform_grid(gx, tension_path, "column eps_warp");
   const auto uy = uniform_grid(gy, tension_path, "column eps_weft");
   const Outside tb = policy(meta["tension"]["below"]), ta = policy(meta["tension"]["above"]);
   MaterialTables t;
-  t.t11_N = Table2D(ux.x0, ux.dx, ux.n, uy.x0, uy.dx, uy.n, std::move(t11), tb, ta, tension_path + " T11_N");
-  t.t22_N = Table2D(ux.x0, ux.dx, ux.n, uy.x0, uy.dx, uy.n, std::move(t22), tb, ta, tension_path + " T22_N");
+  t.t11_N = Table2D(ux.x0, ux.dx, ux.n, uy.x0, uy.dx, uy.n, std::move(t11), tb, ta,
+                    tension_path + " T11_N");
+  t.t22_N = Table2D(ux.x0, ux.dx, ux.n, uy.x0, uy.dx, uy.n, std::move(t22), tb, ta,
+                    tension_path + " T22_N");
 
   const CsvTable sc = read_csv(shear_path);
-  const auto ug = uniform_grid(column_as_double(sc, "gamma_rad", shear_path), shear_path, "column gamma_rad");
+  const auto ug =
+      uniform_grid(column_as_double(sc, "gamma_rad", shear_path), shear_path, "column gamma_rad");
   t.c_Nmm = Table1D(ug.x0, ug.dx, column_as_double(sc, "C_Nmm", shear_path),
-                    policy(meta["shear"]["below"]), policy(meta["shear"]["above"]), shear_path + " C_Nmm");
+                    policy(meta["shear"]["below"]), policy(meta["shear"]["above"]),
+                    shear_path + " C_Nmm");
   t.warp_spacing_mm = meta["warp_spacing_mm"].get<double>();
   t.weft_spacing_mm = meta["weft_spacing_mm"].get<double>();
   t.provenance = meta["provenance"].get<std::map<std::string, std::string>>();

@@ -4,8 +4,8 @@
 /// HDF5 layout:
 ///   /tension/strain_warp (nx), /tension/strain_weft (ny)       log strain [-], uniform grids
 ///   /tension/T11_N, /tension/T22_N (nx x ny, row-major, i = warp index)   tension per yarn [N]
-///   /shear/gamma_rad (n), /shear/C_Nmm (n)                     shear angle [rad], couple per cell [N mm]
-///   attributes: root warp_spacing_mm, weft_spacing_mm (double), units (string),
+///   /shear/gamma_rad (n), /shear/C_Nmm (n)                     shear angle [rad], couple per cell
+///   [N mm] attributes: root warp_spacing_mm, weft_spacing_mm (double), units (string),
 ///               provenance_<key> (string, one per provenance entry);
 ///               /tension and /shear: below, above = "clamp" | "linear" (Outside policy;
 ///               absent means the Table defaults, clamp below and linear above).
@@ -34,6 +34,7 @@ struct UniformGrid {
   double x0, dx;
   int n;
 };
-UniformGrid uniform_grid(const std::vector<double>& x, const std::string& file, const std::string& where);
+UniformGrid uniform_grid(const std::vector<double>& x, const std::string& file,
+                         const std::string& where);
 
 }  // namespace wovenform::common

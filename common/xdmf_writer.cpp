@@ -18,11 +18,20 @@ std::string xml_escape(const std::string& s) {
   std::string out;
   for (char ch : s) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -30,7 +39,7 @@ std::string xml_escape(const std::string& s) {
 
 /// HDF5 link names cannot contain '/' (nor be "." ); keep the rest.
 std::string h5_name(const std::string& s) {
-  if (s.empty() || s == "." ) throw std::invalid_argument("xdmf: a field needs a name");
+  if (s.empty() || s == ".") throw std::invalid_argument("xdmf: a field needs a name");
   std::string out = s;
   for (char& ch : out)
     if (ch == '/') ch = '_';
@@ -54,7 +63,10 @@ std::string data_item(const std::string& dims, const char* number_type, int prec
 
 XdmfWriter::XdmfWriter(std::string dir, std::string basename, std::vector<std::vector<int>> cells,
                        std::size_t n_nodes)
-    : dir_(std::move(dir)), basename_(std::move(basename)), n_nodes_(n_nodes), n_cells_(cells.size()) {
+    : dir_(std::move(dir)),
+      basename_(std::move(basename)),
+      n_nodes_(n_nodes),
+      n_cells_(cells.size()) {
   if (cells.empty() || n_nodes == 0) throw std::invalid_argument("xdmf: an empty mesh");
   bool all3 = true, all4 = true;
   for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -65,7 +77,8 @@ XdmfWriter::XdmfWriter(std::string dir, std::string basename, std::vector<std::v
     for (int n : cell)
       if (n < 0 || static_cast<std::size_t>(n) >= n_nodes)
         throw std::invalid_argument("xdmf: cell " + std::to_string(c) + " has node " +
-                                    std::to_string(n) + ", expected 0.." + std::to_string(n_nodes - 1));
+                                    std::to_string(n) + ", expected 0.." +
+                                    std::to_string(n_nodes - 1));
     all3 = all3 && cell.size() == 3;
     all4 = all4 && cell.size() == 4;
   }
@@ -89,8 +102,9 @@ XdmfWriter::XdmfWriter(std::string dir, std::string basename, std::vector<std::v
   h5_ = std::make_unique<H5File>(partial_path(h5_path()), H5File::Mode::truncate);
   h5_->create_group("/mesh");
   h5_->write("/mesh/connectivity", conn, dims);
-  const std::string dims_text =
-      dims.size() == 1 ? std::to_string(dims[0]) : std::to_string(dims[0]) + " " + std::to_string(dims[1]);
+  const std::string dims_text = dims.size() == 1
+                                    ? std::to_string(dims[0])
+                                    : std::to_string(dims[0]) + " " + std::to_string(dims[1]);
   topology_xml_ = "      <Topology TopologyType=\"" + type + "\" NumberOfElements=\"" +
                   std::to_string(cells.size()) + "\"" +
                   (type == "Mixed" ? "" : " NodesPerElement=\"" + std::to_string(dims[1]) + "\"") +
@@ -107,7 +121,8 @@ XdmfWriter::~XdmfWriter() {
 }
 
 std::string XdmfWriter::attribute_xml(const std::string& group, const std::string& name,
-                                      const std::vector<double>& v, std::size_t n, const char* center) {
+                                      const std::vector<double>& v, std::size_t n,
+                                      const char* center) {
   const bool vector = v.size() == 3 * n;
   if (v.size() != n && !vector)
     throw std::invalid_argument("xdmf: field \"" + name + "\" has " + std::to_string(v.size()) +
@@ -122,9 +137,10 @@ std::string XdmfWriter::attribute_xml(const std::string& group, const std::strin
          "\n      </Attribute>\n";
 }
 
-void XdmfWriter::add_step(double time_s, const std::vector<double>& xyz,
-                          const std::vector<std::pair<std::string, std::vector<double>>>& node_scalars,
-                          const std::vector<std::pair<std::string, std::vector<double>>>& cell_scalars) {
+void XdmfWriter::add_step(
+    double time_s, const std::vector<double>& xyz,
+    const std::vector<std::pair<std::string, std::vector<double>>>& node_scalars,
+    const std::vector<std::pair<std::string, std::vector<double>>>& cell_scalars) {
   if (finished_) throw std::logic_error("xdmf: add_step after finish");
   if (!std::isfinite(time_s) || (n_steps_ > 0 && time_s < last_time_))
     throw std::invalid_argument("xdmf: step time " + to_string_g(time_s) +
@@ -153,13 +169,16 @@ void XdmfWriter::add_step(double time_s, const std::vector<double>& xyz,
   h5_->create_group(g + "/node");
   h5_->create_group(g + "/cell");
   h5_->write(g + "/xyz", xyz, {n_nodes_, 3});
-  std::string xml = "    <Grid Name=\"" + g.substr(1) + "\" GridType=\"Uniform\">\n      <Time Value=\"" +
-                    time_text(time_s) + "\"/>\n" + topology_xml_ +
-                    "      <Geometry GeometryType=\"XYZ\">\n        " +
-                    data_item(std::to_string(n_nodes_) + " 3", "Float", 8, basename_ + ".h5", g + "/xyz") +
-                    "\n      </Geometry>\n";
-  for (const auto& [name, v] : node_scalars) xml += attribute_xml(g + "/node", name, v, n_nodes_, "Node");
-  for (const auto& [name, v] : cell_scalars) xml += attribute_xml(g + "/cell", name, v, n_cells_, "Cell");
+  std::string xml =
+      "    <Grid Name=\"" + g.substr(1) + "\" GridType=\"Uniform\">\n      <Time Value=\"" +
+      time_text(time_s) + "\"/>\n" + topology_xml_ +
+      "      <Geometry GeometryType=\"XYZ\">\n        " +
+      data_item(std::to_string(n_nodes_) + " 3", "Float", 8, basename_ + ".h5", g + "/xyz") +
+      "\n      </Geometry>\n";
+  for (const auto& [name, v] : node_scalars)
+    xml += attribute_xml(g + "/node", name, v, n_nodes_, "Node");
+  for (const auto& [name, v] : cell_scalars)
+    xml += attribute_xml(g + "/cell", name, v, n_cells_, "Cell");
   xml += "    </Grid>\n";
   grids_xml_ += xml;
   last_time_ = time_s;
@@ -175,9 +194,10 @@ void XdmfWriter::finish() {
                     "<?xml version=\"1.0\" ?>\n"
                     "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
                     "  <Domain>\n"
-                    "  <Grid Name=\"" + xml_escape(basename_) +
-                        "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" +
-                        grids_xml_ + "  </Grid>\n  </Domain>\n</Xdmf>\n");
+                    "  <Grid Name=\"" +
+                        xml_escape(basename_) +
+                        "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" + grids_xml_ +
+                        "  </Grid>\n  </Domain>\n</Xdmf>\n");
 }
 
 }  // namespace wovenform::common

@@ -1,10 +1,10 @@
-#include "common/atomic_file.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "common/atomic_file.hpp"
 
 using namespace wovenform::common;
 namespace fs = std::filesystem;

@@ -1,11 +1,10 @@
-#include "common/config.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include "common/config.hpp"
 #include "common/errors.hpp"
 
 using namespace wovenform::common;
@@ -76,10 +75,10 @@ json good_scene() {
 TEST(Config, AcceptsValidDocumentAndInjectsDefaultsRecursively) {
   const json out = validate(good_scene(), scene_schema, "scene.json");
   EXPECT_EQ(out["blank"]["elements"], 20);
-  EXPECT_EQ(out["tools"][0]["friction"], 0.2);          // default inside a oneOf branch via $ref
-  EXPECT_FALSE(out["tools"][1].contains("friction"));   // the other branch has no such default
-  EXPECT_EQ(out["process"]["time_s"], 0.1);             // default {} then its own defaults
-  EXPECT_EQ(out["process"]["output"]["every"], 5);      // defaults inside a default
+  EXPECT_EQ(out["tools"][0]["friction"], 0.2);         // default inside a oneOf branch via $ref
+  EXPECT_FALSE(out["tools"][1].contains("friction"));  // the other branch has no such default
+  EXPECT_EQ(out["process"]["time_s"], 0.1);            // default {} then its own defaults
+  EXPECT_EQ(out["process"]["output"]["every"], 5);     // defaults inside a default
   EXPECT_EQ(out["process"]["output"]["format"], "xdmf");
   // Given values are not overwritten.
   json doc = good_scene();
@@ -119,7 +118,8 @@ TEST(Config, TypeErrorsNameThePointerAndValue) {
 TEST(Config, NumericBounds) {
   json doc = good_scene();
   doc["blank"]["width_mm"] = 0;
-  EXPECT_EQ(error_of(doc, scene_schema), "scene.json: at /blank/width_mm: got 0, expected a number > 0");
+  EXPECT_EQ(error_of(doc, scene_schema),
+            "scene.json: at /blank/width_mm: got 0, expected a number > 0");
   doc = good_scene();
   doc["process"] = {{"time_s", -1}};
   EXPECT_EQ(error_of(doc, scene_schema),
@@ -146,15 +146,19 @@ TEST(Config, RequiredAndUnknownKeys) {
   doc = good_scene();
   doc["blank"]["widht_mm"] = 1;
   const std::string msg = error_of(doc, scene_schema);
-  EXPECT_NE(msg.find("scene.json: at /blank/widht_mm: got an unknown key \"widht_mm\", expected one of: "),
-            std::string::npos) << msg;
+  EXPECT_NE(
+      msg.find(
+          "scene.json: at /blank/widht_mm: got an unknown key \"widht_mm\", expected one of: "),
+      std::string::npos)
+      << msg;
   EXPECT_NE(msg.find("width_mm"), std::string::npos);
   EXPECT_NE(msg.find("length_mm"), std::string::npos);
   EXPECT_NE(msg.find("did you mean \"width_mm\""), std::string::npos);
   doc = good_scene();  // a misspelt required key: the unknown key (with its suggestion) is reported
   doc["blank"].erase("length_mm");
   doc["blank"]["lenght_mm"] = 2;
-  EXPECT_NE(error_of(doc, scene_schema).find("at /blank/lenght_mm: got an unknown key"), std::string::npos);
+  EXPECT_NE(error_of(doc, scene_schema).find("at /blank/lenght_mm: got an unknown key"),
+            std::string::npos);
   EXPECT_NE(error_of(doc, scene_schema).find("did you mean \"length_mm\""), std::string::npos);
   EXPECT_EQ(error_of(json::object(), scene_schema),
             "scene.json: at /: got no \"blank\", expected a required key \"blank\"");
@@ -169,8 +173,9 @@ TEST(Config, RequiredAndUnknownKeys) {
 TEST(Config, EnumConstAndItems) {
   json doc = good_scene();
   doc["process"] = {{"output", {{"format", "vtk"}}}};
-  EXPECT_EQ(error_of(doc, scene_schema),
-            "scene.json: at /process/output/format: got \"vtk\", expected one of: \"xdmf\", \"csv\"");
+  EXPECT_EQ(
+      error_of(doc, scene_schema),
+      "scene.json: at /process/output/format: got \"vtk\", expected one of: \"xdmf\", \"csv\"");
   doc = good_scene();
   doc["version"] = 2;
   EXPECT_EQ(error_of(doc, scene_schema), "scene.json: at /version: got 2, expected the value 1");
@@ -178,10 +183,12 @@ TEST(Config, EnumConstAndItems) {
   EXPECT_NO_THROW(validate(doc, scene_schema, "scene.json"));
   doc = good_scene();
   doc["tools"] = json::array();
-  EXPECT_EQ(error_of(doc, scene_schema), "scene.json: at /tools: got 0 items, expected at least 1 items");
+  EXPECT_EQ(error_of(doc, scene_schema),
+            "scene.json: at /tools: got 0 items, expected at least 1 items");
   doc["tools"] = json::array({good_scene()["tools"][0], good_scene()["tools"][0],
                               good_scene()["tools"][0], good_scene()["tools"][0]});
-  EXPECT_EQ(error_of(doc, scene_schema), "scene.json: at /tools: got 4 items, expected at most 3 items");
+  EXPECT_EQ(error_of(doc, scene_schema),
+            "scene.json: at /tools: got 4 items, expected at most 3 items");
 }
 
 TEST(Config, OneOfWithKindReportsTheMatchingBranch) {
@@ -191,11 +198,13 @@ TEST(Config, OneOfWithKindReportsTheMatchingBranch) {
             "scene.json: at /tools/0/radius_mm: got -5, expected a number > 0");
   doc = good_scene();
   doc["tools"][1]["kind"] = "cylinder";
-  EXPECT_EQ(error_of(doc, scene_schema),
-            "scene.json: at /tools/1/kind: got \"cylinder\", expected one of: \"sphere\", \"plane\"");
+  EXPECT_EQ(
+      error_of(doc, scene_schema),
+      "scene.json: at /tools/1/kind: got \"cylinder\", expected one of: \"sphere\", \"plane\"");
   doc = good_scene();
   doc["tools"][1].erase("kind");
-  EXPECT_NE(error_of(doc, scene_schema).find("at /tools/1: got no \"kind\", expected a required key \"kind\""),
+  EXPECT_NE(error_of(doc, scene_schema)
+                .find("at /tools/1: got no \"kind\", expected a required key \"kind\""),
             std::string::npos);
 }
 
@@ -253,8 +262,9 @@ TEST(Config, LoadValidatedReportsParseErrorsWithLineAndColumn) {
     load_validated(doc_path, schema_path);
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), doc_path + ": at /tools/1/radius_mm: got \"radius_mm\" a second "
-                                     "time, expected each key once per object");
+    EXPECT_EQ(std::string(e.what()), doc_path +
+                                         ": at /tools/1/radius_mm: got \"radius_mm\" a second "
+                                         "time, expected each key once per object");
   }
   std::ofstream(doc_path) << good_scene().dump();
   const json out = load_validated(doc_path, schema_path);

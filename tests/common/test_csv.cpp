@@ -1,11 +1,10 @@
-#include "common/csv.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include "common/csv.hpp"
 #include "common/errors.hpp"
 
 using namespace wovenform::common;
@@ -52,7 +51,10 @@ TEST(Csv, WritesHeaderAndTenDigitsAtomically) {
 TEST(Csv, UncommittedWriterLeavesNothing) {
   TempDir t;
   const std::string p = t / "x.csv";
-  { CsvWriter w(p, {"a"}); w.row({1}); }
+  {
+    CsvWriter w(p, {"a"});
+    w.row({1});
+  }
   EXPECT_FALSE(fs::exists(p));
   EXPECT_FALSE(fs::exists(p + ".partial"));
 }
@@ -90,12 +92,14 @@ TEST(Csv, ErrorsNameFileAndLine) {
             "bad.csv: at line 3, column b: got \"x\", expected a finite number");
   std::ofstream(p) << "a,b\n1,2\n3,4\n4,nan\n";
   const CsvTable tab2 = read_csv(p);
-  EXPECT_NE(message_of([&] { column_as_double(tab2, "b", "bad.csv"); }).find("line 4"), std::string::npos);
+  EXPECT_NE(message_of([&] { column_as_double(tab2, "b", "bad.csv"); }).find("line 4"),
+            std::string::npos);
   EXPECT_NE(message_of([&] { column_as_double(tab2, "c", "bad.csv"); }).find("no column \"c\""),
             std::string::npos);
   std::ofstream(p) << "";
   EXPECT_NE(message_of([&] { read_csv(p); }).find("empty file"), std::string::npos);
-  EXPECT_NE(message_of([&] { read_csv(t / "missing.csv"); }).find("missing.csv"), std::string::npos);
+  EXPECT_NE(message_of([&] { read_csv(t / "missing.csv"); }).find("missing.csv"),
+            std::string::npos);
   std::ofstream(p) << "a\n\"open\n";
   EXPECT_NE(message_of([&] { read_csv(p); }).find("unclosed quote"), std::string::npos);
 }

@@ -1,5 +1,3 @@
-#include "common/png_image.hpp"
-
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -10,6 +8,7 @@
 #include <sstream>
 
 #include "common/bitmap_font.hpp"
+#include "common/png_image.hpp"
 
 using namespace wovenform::common;
 namespace fs = std::filesystem;
@@ -28,7 +27,8 @@ std::uint32_t crc_bitwise(const std::string& bytes) {
 
 std::uint32_t be32(const std::string& s, std::size_t at) {
   std::uint32_t v = 0;
-  for (int k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(s[at + static_cast<std::size_t>(k)]);
+  for (int k = 0; k < 4; ++k)
+    v = (v << 8) | static_cast<unsigned char>(s[at + static_cast<std::size_t>(k)]);
   return v;
 }
 
@@ -64,9 +64,10 @@ Decoded decode_png(const std::string& png) {
   const std::size_t stride = 1 + 3 * static_cast<std::size_t>(d.width);
   std::string raw(stride * static_cast<std::size_t>(d.height), '\0');
   uLongf raw_len = static_cast<uLongf>(raw.size());
-  EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_len,
-                       reinterpret_cast<const Bytef*>(idat.data()), static_cast<uLong>(idat.size())),
-            Z_OK);
+  EXPECT_EQ(
+      uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_len,
+                 reinterpret_cast<const Bytef*>(idat.data()), static_cast<uLong>(idat.size())),
+      Z_OK);
   EXPECT_EQ(raw_len, raw.size());
   for (int j = 0; j < d.height; ++j) {
     const std::size_t row = static_cast<std::size_t>(j) * stride;
@@ -211,8 +212,10 @@ TEST(PngImage, FontHasTheRequiredCharactersAndDecodesUtf8) {
     if (ch == ' ') continue;
     std::vector<bool> bits;
     for (int r = 0; r < glyph_height; ++r)
-      for (int c = 0; c < glyph_width; ++c) bits.push_back(glyph_pixel(static_cast<char32_t>(ch), c, r));
-    for (const auto& other : seen) EXPECT_NE(bits, other) << "glyph " << ch << " duplicates another";
+      for (int c = 0; c < glyph_width; ++c)
+        bits.push_back(glyph_pixel(static_cast<char32_t>(ch), c, r));
+    for (const auto& other : seen)
+      EXPECT_NE(bits, other) << "glyph " << ch << " duplicates another";
     seen.push_back(bits);
   }
 }

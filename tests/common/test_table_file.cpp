@@ -1,5 +1,3 @@
-#include "common/table_file.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +7,7 @@
 
 #include "common/errors.hpp"
 #include "common/h5_file.hpp"
+#include "common/table_file.hpp"
 
 using namespace wovenform::common;
 namespace fs = std::filesystem;
@@ -83,8 +82,8 @@ void expect_same(const MaterialTables& a, const MaterialTables& b) {
 
 /// The HDF5 layout written by hand, so single pieces can be broken.
 struct RawTables {
-  std::vector<double> warp{0, 0.01, 0.02}, weft{0, 0.02}, t11{0, 0, 1, 1, 2, 2}, t22{0, 1, 0, 1, 0, 1},
-      gamma{0, 0.2, 0.4}, c{0, 1, 2};
+  std::vector<double> warp{0, 0.01, 0.02}, weft{0, 0.02}, t11{0, 0, 1, 1, 2, 2},
+      t22{0, 1, 0, 1, 0, 1}, gamma{0, 0.2, 0.4}, c{0, 1, 2};
   std::vector<std::size_t> t11_shape;  ///< empty: warp x weft
   bool with_c = true;
   void write(const std::string& path) const {
@@ -168,7 +167,8 @@ TEST(TableFile, NonUniformDecreasingAndNanTablesAreRejected) {
   r.warp = {0, 0.01, 0.025};
   r.write(p);
   const std::string msg = message_of([&] { read_tables_h5(p); });
-  EXPECT_NE(msg.find("at /tension/strain_warp [1]: got 0.01, expected a uniform grid"), std::string::npos)
+  EXPECT_NE(msg.find("at /tension/strain_warp [1]: got 0.01, expected a uniform grid"),
+            std::string::npos)
       << msg;
   r = RawTables();
   r.warp = {0, 0.01 * (1 + 1e-12), 0.02};  // within tolerance
@@ -177,7 +177,8 @@ TEST(TableFile, NonUniformDecreasingAndNanTablesAreRejected) {
   r = RawTables();
   r.t11 = {0, 0, 2, 2, 1, 1};  // decreasing in warp strain
   r.write(p);
-  EXPECT_NE(message_of([&] { read_tables_h5(p); }).find("non-decreasing in warp strain"), std::string::npos);
+  EXPECT_NE(message_of([&] { read_tables_h5(p); }).find("non-decreasing in warp strain"),
+            std::string::npos);
   r = RawTables();
   r.c = {0, 2, 1};
   r.write(p);
@@ -217,7 +218,10 @@ TEST(TableFile, CsvNonUniformGridIsReported) {
   std::ofstream(d / "shear.csv") << "gamma_rad,shear_angle_deg,C_Nmm\n0,0,0\n0.1,5.7,1\n0.3,17,2\n";
   const std::string msg = message_of([&] { read_tables_csv(d.dir.string()); });
   EXPECT_NE(msg.find("shear.csv: at column gamma_rad [1]: got 0.1, expected a uniform grid"),
-            std::string::npos) << msg;
-  std::ofstream(d / "tension.csv") << "eps_warp,eps_weft,T11_N,T22_N\n0,0,0,0\n0,0.1,0,1\n0.1,0,1,0\n";
-  EXPECT_NE(message_of([&] { read_tables_csv(d.dir.string()); }).find("full grid"), std::string::npos);
+            std::string::npos)
+      << msg;
+  std::ofstream(d / "tension.csv")
+      << "eps_warp,eps_weft,T11_N,T22_N\n0,0,0,0\n0,0.1,0,1\n0.1,0,1,0\n";
+  EXPECT_NE(message_of([&] { read_tables_csv(d.dir.string()); }).find("full grid"),
+            std::string::npos);
 }

@@ -1,5 +1,3 @@
-#include "common/xdmf_writer.hpp"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,6 +6,7 @@
 #include <sstream>
 
 #include "common/h5_file.hpp"
+#include "common/xdmf_writer.hpp"
 
 using namespace wovenform::common;
 namespace fs = std::filesystem;
@@ -36,7 +35,8 @@ std::size_t count(const std::string& s, const std::string& what) {
 bool tags_balanced(const std::string& xml) {
   std::vector<std::string> stack;
   const std::regex tag(R"(<(/?)([A-Za-z_][\w:.-]*)[^>]*?(/?)>)");
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), tag); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), tag); it != std::sregex_iterator();
+       ++it) {
     const auto& m = *it;
     if (m[3] == "/") continue;  // empty-element tag
     if (m[1] == "/") {
@@ -51,9 +51,7 @@ bool tags_balanced(const std::string& xml) {
 
 // Two cells sharing an edge: a quad 0-1-2-3 and a triangle 1-4-2.
 const std::vector<std::vector<int>> mixed_cells{{0, 1, 2, 3}, {1, 4, 2}};
-std::vector<double> positions(double z) {
-  return {0, 0, z, 1, 0, z, 1, 1, z, 0, 1, z, 2, 0.5, z};
-}
+std::vector<double> positions(double z) { return {0, 0, z, 1, 0, z, 1, 1, z, 0, 1, z, 2, 0.5, z}; }
 }  // namespace
 
 TEST(XdmfWriter, TwoStepsOfAMixedMeshReadBack) {
@@ -74,7 +72,8 @@ TEST(XdmfWriter, TwoStepsOfAMixedMeshReadBack) {
 
   H5File f(w.h5_path(), H5File::Mode::read);
   std::vector<std::size_t> dims;
-  EXPECT_EQ(f.read_ints("/mesh/connectivity", &dims), (std::vector<int>{5, 0, 1, 2, 3, 4, 1, 4, 2}));
+  EXPECT_EQ(f.read_ints("/mesh/connectivity", &dims),
+            (std::vector<int>{5, 0, 1, 2, 3, 4, 1, 4, 2}));
   EXPECT_EQ(dims, (std::vector<std::size_t>{9}));
   EXPECT_EQ(f.read_doubles("/step_000001/xyz", &dims), positions(-2.0));
   EXPECT_EQ(dims, (std::vector<std::size_t>{5, 3}));
