@@ -231,6 +231,9 @@ std::string H5File::attribute_string(const std::string& object, const std::strin
   Id type(H5Aget_type(a.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING)
     throw InputError(path_, where, "a non-string attribute", "a string");
+  Id space(H5Aget_space(a.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1)  // the buffers below hold one string
+    throw InputError(path_, where, "an array of strings", "one string");
   if (H5Tis_variable_str(type.get()) > 0) {
     Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
