@@ -134,3 +134,87 @@ TEST(ExplicitSolver, PictureFrameReactionReproducesTheShearLaw) {
   }
   EXPECT_GT(checked, 80);
 }
+
+namespace {
+/// Bias-extension zones of a reference point (ideal kinematics, yarns at +-45 deg): A if both
+/// yarns through it end on the same clamp, B if one yarn ends on a clamp, C if neither does.
+char be_zone(double x, double y, double W, double H) {
+  const double a = x - y, b = x + y;  // +45 yarn: x - y = const; -45 yarn: x + y = const
+  const bool plus_bottom = a >= 0 && a <= W, minus_bottom = b >= 0 && b <= W;
+  const bool plus_top = a >= -H && a <= W - H, minus_top = b >= H && b <= W + H;
+  const int hits = (plus_bottom || plus_top) + (minus_bottom || minus_top);
+  if ((plus_bottom && minus_bottom) || (plus_top && minus_top)) return 'A';
+  return hits == 0 ? 'C' : 'B';
+}
+
+/// Mean shear angle over the elements of one zone whose centroid is at least `margin` from the
+/// zone's borders (so that the one-element transition between zones is not counted).
+double zone_mean(const FabricMesh& m, const std::vector<WovenPointState>& st, char zone, double W, double H, double margin) {
+  double sum = 0;
+  int n = 0;
+  auto visit = [&](const auto& nodes, std::size_t e) {
+    Vec3 c{0, 0, 0};
+    for (int k : nodes) c = c + (1.0 / nodes.size()) * m.x0[static_cast<std::size_t>(k)];
+    for (double dx : {-margin, 0.0, margin})
+      for (double dy : {-margin, 0.0, margin})
+        if (be_zone(c.x + dx, c.y + dy, W, H) != zone) return;
+    sum += st[e].gamma;
+    ++n;
+  };
+  for (std::size_t e = 0; e < m.quads.size(); ++e) visit(m.quads[e], e);
+  for (std::size_t e = 0; e < m.tris.size(); ++e) visit(m.tris[e], m.quads.size() + e);
+  EXPECT_GT(n, 4) << "zone " << zone;
+  return n ? sum / n : 0;
+}
+}  // namespace
+
+TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
+  const double W = 60, H = 180, D = H - W;
+  Model model;
+  // Inextensible yarns as the ideal kinematics assume: stiff in tension AND compression (a
+  // tension-only yarn buckles in zone A, which then shears by -1.2 deg at 38 deg). Strains stay
+  // below 1e-3. The run is slow against the shear mechanism (wave speed ~ 5 m/s).
+  model.mesh = mesh_rectangle({W, H, {W / 2, H / 2, 0}, 5, 45, false});
+  model.material = glass_like(2000, {0.5, 0.0, 1.0});
+  using wovenform::common::Outside;
+  using wovenform::common::Table2D;
+  model.material.tension_kind = WovenMaterial::TensionKind::table;
+  model.material.tables.t11_N = Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, {-200, -200, 200, 200}, Outside::linear, Outside::linear);
+  model.material.tables.t22_N = Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, {-200, 200, -200, 200}, Outside::linear, Outside::linear);
+  Clamp bottom{"bottom", nodes_where(model.mesh, [](Vec3 p) { return p.y < 1e-9; })};
+  Clamp top{"top", nodes_where(model.mesh, [&](Vec3 p) { return p.y > H - 1e-9; })};
+  bottom.axis = top.axis = {0, 1, 0};
+  const double deg = 180 / std::numbers::pi;
+  const double g40 = 40 / deg;
+  top.amplitude_mm = D * (std::numbers::sqrt2 * std::cos(0.5 * (0.5 * std::numbers::pi - g40)) - 1) * 1.02;
+  model.clamps = {bottom, top};
+  SolverSettings s;
+  s.duration_s = 0.5;
+  s.output_count = 10;
+  ExplicitSolver solver(model, s);
+  Recorder rec;
+  const RunSummary sum = solver.run(rec);
+  EXPECT_LT(sum.energy_balance_rel_error_max, 0.02);
+  int checked = 0;
+  for (std::size_t i = 1; i < rec.out.size(); ++i) {
+    const double d = rec.out[i].tool_displacement_mm[1];
+    const double ideal = 0.5 * std::numbers::pi - 2 * std::acos((D + d) / (std::numbers::sqrt2 * D));
+    if (ideal > g40 + 1e-9) continue;
+    const double gc = zone_mean(model.mesh, rec.elements[i], 'C', W, H, 2.5);
+    const double gb = zone_mean(model.mesh, rec.elements[i], 'B', W, H, 2.5);
+    const double ga = zone_mean(model.mesh, rec.elements[i], 'A', W, H, 2.5);
+    std::printf("bias extension d = %6.2f mm: ideal %5.2f deg, zone C %5.2f, B %5.2f (ideal %5.2f), A %5.2f\n", d,
+                ideal * deg, gc * deg, gb * deg, 0.5 * ideal * deg, ga * deg);
+    // The discrete net does not shear zone C uniformly (more at its corners near zone A, less
+    // at the centre): its mean runs 3-5 % below the ideal at every angle (1.2 deg at 38 deg),
+    // not within the 0.5 deg first hoped for; see the closing note.
+    EXPECT_NEAR(gc / ideal, 1.0, 0.05) << "zone C at d = " << d << " mm";
+    EXPECT_LT(gc, ideal) << "zone C at d = " << d << " mm";
+    if (ideal > 5 / deg) {
+      EXPECT_NEAR(gb / (0.5 * ideal), 1.0, 0.15) << "zone B at d = " << d << " mm";
+    }
+    EXPECT_LT(std::abs(ga) * deg, 0.5) << "zone A at d = " << d << " mm";
+    ++checked;
+  }
+  EXPECT_GE(checked, 8);
+}
