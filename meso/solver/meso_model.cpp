@@ -1,0 +1,174 @@
+#include "meso/solver/meso_model.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <string>
+
+#include "common/errors.hpp"
+
+namespace wovenform::meso {
+
+MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
+                     Hex8Settings settings, bool periodic,
+                     const std::function<std::vector<int>(const DofMap&)>& prescribe)
+    : MesoModel(mesh, materials, settings, periodic,
+                prescribe(DofMap(mesh, periodic))) {}
+
+MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
+                     Hex8Settings settings, bool periodic, std::vector<int> prescribed_dofs)
+    : mesh_(mesh), materials_(std::move(materials)), settings_(settings), dofs_(mesh, periodic),
+      prescribed_(std::move(prescribed_dofs)) {
+  const int ne = static_cast<int>(mesh_.hexes.size());
+  if (ne == 0) throw common::InputError("hex mesh", "hexes", "0 elements", "at least one");
+  if (mesh_.hex_fibre_dir.size() != mesh_.hexes.size() ||
+      mesh_.hex_transverse.size() != mesh_.hexes.size())
+    throw common::InputError("hex mesh", "hex_fibre_dir", "sizes that differ from hexes",
+                             "one fibre and one transverse direction per hexahedron");
+  if (materials_.empty())
+    throw common::InputError("meso model", "materials", "none", "one yarn law per yarn");
+  for (const YarnParams& p : materials_) p.validate();
+  for (int e = 0; e < ne; ++e) {
+    const int y = mesh_.hex_yarn.empty() ? 0 : mesh_.hex_yarn[e];
+    if (materials_.size() > 1 && (y < 0 || y >= static_cast<int>(materials_.size())))
+      throw common::InputError("hex mesh", "hex_yarn/" + std::to_string(e), std::to_string(y),
+                               "a yarn index with a material");
+    Nodes8 X;
+    for (int a = 0; a < 8; ++a) {
+      const int n = mesh_.hexes[e][a];
+      if (n < 0 || n >= static_cast<int>(mesh_.nodes.size()))
+        throw common::InputError("hex mesh", "hexes/" + std::to_string(e), std::to_string(n),
+                                 "a valid node index");
+      X.col(a) = mesh_.nodes[n];
+    }
+    refs_.push_back(make_hex8_reference(X, mesh_.hex_fibre_dir[e], mesh_.hex_transverse[e]));
+  }
+  num_user_prescribed_ = static_cast<int>(prescribed_.size());
+  if (!periodic)  // the drivers act on nothing: keep them out of the system
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 2; ++j) prescribed_.push_back(dofs_.driver(i, j));
+  active_.assign(dofs_.num_reduced(), 0);
+  for (int r : prescribed_) {
+    if (r >= 0 && r < dofs_.num_reduced() && active_[r] == -1)
+      throw common::InputError("meso model", "prescribed", std::to_string(r), "each dof once");
+    if (r < 0 || r >= dofs_.num_reduced())
+      throw common::InputError("meso model", "prescribed", std::to_string(r), "a reduced dof");
+    active_[r] = -1;
+  }
+  for (int& a : active_)
+    if (a == 0) a = num_active_++;
+  q_ = Eigen::VectorXd::Zero(dofs_.num_reduced());
+  f_ext_ = Eigen::VectorXd::Zero(dofs_.num_reduced());
+  reactions_ = f_ext_;
+  state_.assign(ne, {});
+  trial_ = state_;
+  sigma_.assign(ne, {});
+  for (auto& s : sigma_) s.fill(Eigen::Matrix3d::Zero());
+  trial_sigma_ = sigma_;
+  trial_work_.assign(ne, 0.0);
+  trial_hg_e_.assign(ne, 0.0);
+  build_pattern();
+}
+
+void MesoModel::build_pattern() {
+  const int ne = static_cast<int>(mesh_.hexes.size());
+  terms_.resize(ne);
+  std::vector<Eigen::Triplet<double>> trip;
+  for (int e = 0; e < ne; ++e) {
+    auto& t = terms_[e];
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i)
+        for (const DofTerm& d : dofs_.terms(mesh_.hexes[e][a], i))
+          t.push_back({3 * a + i, d.reduced, d.coef});
+    for (const Term& r : t)
+      for (const Term& c : t)
+        if (active_[r.reduced] >= 0 && active_[c.reduced] >= 0)
+          trip.emplace_back(active_[r.reduced], active_[c.reduced], 0.0);
+  }
+  pattern_.resize(num_active_, num_active_);
+  pattern_.setFromTriplets(trip.begin(), trip.end());
+  pattern_.makeCompressed();
+  positions_.resize(ne);
+  const int* outer = pattern_.outerIndexPtr();
+  const int* inner = pattern_.innerIndexPtr();
+  for (int e = 0; e < ne; ++e) {
+    const auto& t = terms_[e];
+    auto& pos = positions_[e];
+    pos.assign(t.size() * t.size(), -1);
+    for (size_t c = 0; c < t.size(); ++c) {
+      const int col = active_[t[c].reduced];
+      if (col < 0) continue;
+      for (size_t r = 0; r < t.size(); ++r) {
+        const int row = active_[t[r].reduced];
+        if (row < 0) continue;
+        const int* p = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
+        pos[r * t.size() + c] = static_cast<int>(p - inner);
+      }
+    }
+  }
+}
+
+void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tangent,
+                         Assembly& a, const Eigen::VectorXd* dq_p) {
+  const Eigen::VectorXd u1 = dofs_.expand(q1), u0 = dofs_.expand(q_);
+  const int ne = static_cast<int>(mesh_.hexes.size());
+  Eigen::VectorXd fint = Eigen::VectorXd::Zero(dofs_.num_reduced());
+  if (tangent) {
+    a.K = pattern_;
+    std::fill(a.K.valuePtr(), a.K.valuePtr() + a.K.nonZeros(), 0.0);
+    if (dq_p) a.K_ap_dq = Eigen::VectorXd::Zero(num_active_);
+  }
+  double* vals = tangent ? a.K.valuePtr() : nullptr;
+  Hex8Result res;
+  trial_hg_ = 0;
+  for (int e = 0; e < ne; ++e) {
+    Nodes8 ue0, ue1;
+    for (int k = 0; k < 8; ++k) {
+      const int n = mesh_.hexes[e][k];
+      ue0.col(k) = u0.segment<3>(3 * n);
+      ue1.col(k) = u1.segment<3>(3 * n);
+    }
+    const YarnParams& mat =
+        materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+    hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, state_[e].data(), tangent, res);
+    trial_[e] = res.state;
+    trial_sigma_[e] = res.sigma;
+    trial_work_[e] = res.work_increment;
+    trial_hg_e_[e] = res.hourglass_energy;
+    trial_hg_ += res.hourglass_energy;
+    const auto& t = terms_[e];
+    for (const Term& r : t) fint[r.reduced] += r.coef * res.f[r.local];
+    if (tangent) {
+      const auto& pos = positions_[e];
+      const size_t nt = t.size();
+      for (size_t c = 0; c < nt; ++c)
+        for (size_t r = 0; r < nt; ++r) {
+          const int p = pos[r * nt + c];
+          if (p >= 0) vals[p] += t[r].coef * t[c].coef * res.K(t[r].local, t[c].local);
+        }
+      if (dq_p)
+        for (size_t c = 0; c < nt; ++c) {
+          if (active_[t[c].reduced] >= 0) continue;
+          const double dqc = (*dq_p)[t[c].reduced] * t[c].coef;
+          if (dqc == 0.0) continue;
+          for (size_t r = 0; r < nt; ++r) {
+            const int row = active_[t[r].reduced];
+            if (row >= 0) a.K_ap_dq[row] += t[r].coef * res.K(t[r].local, t[c].local) * dqc;
+          }
+        }
+    }
+  }
+  a.internal_force_norm = fint.norm();
+  a.residual = fint - load_factor * f_ext_;
+}
+
+void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual) {
+  q_ = q1;
+  reactions_ = residual;
+  state_ = trial_;
+  sigma_ = trial_sigma_;
+  for (double w : trial_work_) work_elastic_ += w;
+  hourglass_energy_ = trial_hg_;
+  internal_energy_ = work_elastic_ + hourglass_energy_;
+}
+
+}  // namespace wovenform::meso

@@ -1,0 +1,89 @@
+#pragma once
+/// The discrete meso problem: hexahedra of a HexMesh with one yarn law per yarn, the dof map
+/// (periodic constraints or none), the prescribed reduced dofs, and the converged state.
+/// Assembly goes into a sparsity pattern built once (active x active reduced dofs).
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <functional>
+#include <vector>
+
+#include "meso/constraints/periodic_constraints.hpp"
+#include "meso/elements/hex8.hpp"
+#include "meso/mesh/hex_mesh.hpp"
+
+namespace wovenform::meso {
+
+struct Assembly {
+  Eigen::VectorXd residual;            ///< T^T (f_int - f_ext), all reduced dofs [N]
+  Eigen::SparseMatrix<double> K;       ///< active x active tangent (full pattern) [N/mm]
+  Eigen::VectorXd K_ap_dq;             ///< K_ap dq_p on active rows, when requested [N]
+  double internal_force_norm = 0;      ///< |T^T f_int| over all reduced dofs [N]
+};
+
+class MesoModel {
+ public:
+  /// materials: one per yarn of the mesh (or one for all). prescribed: reduced dofs that the
+  /// load path controls (fixed for the life of the model, the pattern depends on them).
+  MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials, Hex8Settings settings,
+            bool periodic, std::vector<int> prescribed_dofs);
+  MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials, Hex8Settings settings,
+            bool periodic, const std::function<std::vector<int>(const DofMap&)>& prescribe);
+
+  const HexMesh& mesh() const { return mesh_; }
+  const DofMap& dofs() const { return dofs_; }
+  const Hex8Settings& settings() const { return settings_; }
+  int num_active() const { return num_active_; }
+  const std::vector<int>& active_index() const { return active_; }  ///< -1 if prescribed
+  const std::vector<int>& prescribed() const { return prescribed_; }
+  /// The prescribed dofs given by the caller (without the idle drivers of a non-periodic model).
+  int num_user_prescribed() const { return num_user_prescribed_; }
+
+  /// Converged reduced dofs q_n and nodal displacements u_n = T q_n (flat, 3 per node).
+  const Eigen::VectorXd& q() const { return q_; }
+  Eigen::VectorXd displacements() const { return dofs_.expand(q_); }
+  /// External reduced load vector at full load (scaled by the load factor), default zero.
+  Eigen::VectorXd& external_load() { return f_ext_; }
+
+  /// Evaluates at the trial q1 from the converged state. With tangent, fills a.K (pattern
+  /// values) and, when dq_p is given, a.K_ap_dq. Keeps the trial element state.
+  void evaluate(const Eigen::VectorXd& q1, double load_factor, bool tangent, Assembly& a,
+                const Eigen::VectorXd* dq_p = nullptr);
+  /// Accepts the last evaluated trial state as converged at q1, with its residual T^T(f_int -
+  /// f_ext) over all reduced dofs (the reactions at the prescribed ones).
+  void commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual);
+  /// Residual over all reduced dofs at the converged state: reactions at prescribed dofs [N].
+  const Eigen::VectorXd& reactions() const { return reactions_; }
+
+  /// Per element and point: Cauchy stress [MPa] and history at the converged state.
+  const std::vector<std::array<Eigen::Matrix3d, 8>>& stress() const { return sigma_; }
+  const std::vector<std::array<YarnPointState, 8>>& history() const { return state_; }
+  double internal_energy() const { return internal_energy_; }  ///< [mJ], incl. hourglass
+  double hourglass_energy() const { return hourglass_energy_; }  ///< [mJ]
+  /// Element volumes at the converged state are not tracked; reference volumes [mm^3].
+  double reference_volume(int e) const { return refs_[e].volume; }
+  /// Sum of the trial values of the last evaluation (for diagnostics).
+  double trial_hourglass_energy() const { return trial_hg_; }
+
+ private:
+  void build_pattern();
+  struct Term { int local; int reduced; double coef; };
+  HexMesh mesh_;
+  std::vector<YarnParams> materials_;
+  Hex8Settings settings_;
+  DofMap dofs_;
+  std::vector<int> prescribed_;
+  std::vector<int> active_;
+  int num_active_ = 0;
+  int num_user_prescribed_ = 0;
+  std::vector<Hex8Reference> refs_;
+  std::vector<std::vector<Term>> terms_;      // per element
+  std::vector<std::vector<int>> positions_;   // per element, terms x terms, -1 if not active
+  Eigen::SparseMatrix<double> pattern_;
+  Eigen::VectorXd q_, f_ext_, reactions_;
+  std::vector<std::array<YarnPointState, 8>> state_, trial_;
+  std::vector<std::array<Eigen::Matrix3d, 8>> sigma_, trial_sigma_;
+  std::vector<double> trial_work_, trial_hg_e_;
+  double internal_energy_ = 0, hourglass_energy_ = 0, trial_hg_ = 0, work_elastic_ = 0;
+};
+
+}  // namespace wovenform::meso
