@@ -1,5 +1,5 @@
 # The subcommands live in a library so tests can call them; main.cpp only dispatches.
-file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/compare/*.cpp)
 list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(wovenform_pipelines STATIC ${sources})
 target_link_libraries(wovenform_pipelines PUBLIC wovenform_common wovenform_meso wovenform_macro CLI11::CLI11
