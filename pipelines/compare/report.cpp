@@ -150,13 +150,17 @@ ReportSection comparison_section(const Comparison& c, const Dataset& d, const st
     s.max_gap = d.max_gap;
     p.series.push_back(s);
   }
-  double y_model_max = 0, x_model_max = 0;
+  double y_model_max = 0;
   for (std::size_t k = 0; k < c.models.size(); ++k) {
     const auto& m = c.models[k];
     for (std::size_t i = 0; i < m.x.size(); ++i)
       if (m.x[i] <= 1.1 * x_meas_max) y_model_max = std::max(y_model_max, m.y[i]);
-    x_model_max = std::max(x_model_max, m.x.empty() ? 0.0 : m.x.back());
-    SvgSeries s = line_series(c.models.size() == 1 ? c.model_label : "", m.x, m.y, "#000000", 2.6);
+    std::vector<double> mx, my;  // the model as far as the measurements go, and 10 % beyond
+    for (std::size_t i = 0; i < m.x.size() && m.x[i] <= 1.1 * x_meas_max; ++i) {
+      mx.push_back(m.x[i]);
+      my.push_back(m.y[i]);
+    }
+    SvgSeries s = line_series(c.models.size() == 1 ? c.model_label : "", mx, my, "#000000", 2.6);
     if (c.models.size() > 1) {  // one model per specimen: its colour, dashed
       const auto it = std::find(c.model_of_curve.begin(), c.model_of_curve.end(), static_cast<int>(k));
       s.color = palette(static_cast<int>(it - c.model_of_curve.begin()));
@@ -166,9 +170,7 @@ ReportSection comparison_section(const Comparison& c, const Dataset& d, const st
     p.series.push_back(s);
   }
   if (c.models.size() > 1)
-    p.series.push_back(line_series("model (dashed, per specimen)", {}, {}, "#000000", 2.0, "7,4"));
-  p.x_max = std::min(x_model_max, 1.1 * x_meas_max) > 0 ? std::max(x_meas_max, std::min(x_model_max, 1.1 * x_meas_max))
-                                                         : 0.0 / 0.0;
+    p.series.push_back(line_series("model (dashed)", {}, {}, "#000000", 2.0, "7,4"));
   if (y_model_max > 1.5 * y_meas_max) p.y_max = 1.5 * y_meas_max;
   o << "<figure>" << p.render() << "<figcaption>Measured curves (thin), " << xml_escape(c.model_label)
     << " (thick black" << (c.models.size() > 1 ? "; dashed, one per specimen size" : "") << ")"
@@ -198,7 +200,7 @@ ReportSection comparison_section(const Comparison& c, const Dataset& d, const st
     }
     q.series.push_back(s);
   }
-  q.series.push_back(line_series("zero", {0, p.x_max > 0 ? p.x_max : x_meas_max}, {0, 0}, "#000000", 0.8, "3,3"));
+  q.series.push_back(line_series("zero", {0, x_meas_max}, {0, 0}, "#000000", 0.8, "3,3"));
   o << "<figure>" << q.render(820, 340)
     << "<figcaption>Model minus measurement on each curve's common range (positive: the model is "
        "stiffer).</figcaption></figure>\n";
@@ -248,7 +250,9 @@ ReportSection tension_section(const common::MaterialTables& t) {
   int i = 0;
   for (double k : {0.0, 0.5, 1.0}) {
     const auto m = model_warp_tension(t, k);
-    p.series.push_back(line_series("eps22 = " + fmt(k, 2) + " eps11", m.x, m.y, palette(i++), 1.8));
+    const char* dash = i == 0 ? "" : (i == 1 ? "9,5" : "2,4");  // coinciding curves stay visible
+    p.series.push_back(line_series("eps22 = " + fmt(k, 2) + " eps11", m.x, m.y, palette(i), 1.8, dash));
+    ++i;
   }
   o << "<figure>" << p.render(820, 380)
     << "<figcaption>T11(eps11, eps22 = k eps11) from the tables, warp spacing p1 = "
@@ -318,12 +322,19 @@ nlohmann::json write_compare_outputs(const std::string& dir, const std::string& 
   sections.push_back(tension_section(t));
   for (const auto& s : extra_sections) sections.push_back(s);
   for (const auto& [k, v] : extra_json.items()) j[k] = v;
+  std::ostringstream provenance;
+  provenance << "<p>Where the tables come from (their provenance, as stored with them). If they were "
+                "fitted to the same measurements, agreement here shows the fit, not a prediction.</p><ul>";
+  for (const auto& [k, v] : t.provenance)
+    provenance << "<li><b>" << xml_escape(k) << "</b>: " << xml_escape(v) << "</li>";
+  provenance << "</ul>\n";
   std::filesystem::create_directories(dir);
   const std::string intro =
       "<p>Model predictions of <code>" + xml_escape(tables_source) +
       "</code> beside measurements, on the same quantity. Shear: the tables' couple per cell C(gamma) "
       "is turned into the normalized shear force of Cao et al. 2008, F_norm = C / (p1 p2 cos gamma) "
-      "[N/mm] (FORMULATION.md section 1). Errors are model minus measured.</p>\n" + summary.str();
+      "[N/mm] (FORMULATION.md section 1). Errors are model minus measured.</p>\n" + summary.str() +
+      provenance.str();
   write_report_html(dir + "/report.html", "wovenform: model against experiments", intro, sections);
   common::write_text_atomic(dir + "/compare.json", j.dump(2) + "\n");
   return j;

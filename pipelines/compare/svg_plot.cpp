@@ -114,7 +114,7 @@ std::string SvgPlot::render(int width, int height) const {
   } else {
     xt = nice_ticks(xlo, xhi);
     const double st = xt.size() > 1 ? xt[1] - xt[0] : 1;
-    if (!std::isfinite(x_min)) xlo = std::min(xlo, std::floor(xlo / st - 1e-9) * st);
+    if (!std::isfinite(x_min)) xlo = std::floor(xlo / st + 1e-9) * st;
     if (!std::isfinite(x_max)) xhi = std::ceil(xhi / st - 1e-9) * st;
     xt = nice_ticks(xlo, xhi);
   }
