@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 namespace wovenform::meso {
@@ -123,26 +124,43 @@ class IncrementSolver {
     ++rep.iterations;
     if (rhs.size() == 0) return rhs;  // everything prescribed
     auto t0 = Clock::now();
-    if (lin_.kind() == LinearSolverKind::cholmod) {
+    bool done = false;
+    if (lin_.kind() == LinearSolverKind::cholmod && !fallback_) {
       const Eigen::SparseMatrix<double> Kt = a_.K.transpose();
       Ks_ = 0.5 * (a_.K + Kt);
       if (!analyzed_) lin_.analyze(Ks_), analyzed_ = true;
-      lin_.factorize(Ks_);
-    } else {
-      if (!analyzed_) lin_.analyze(a_.K), analyzed_ = true;
-      lin_.factorize(a_.K);
+      try {
+        lin_.factorize(Ks_);
+        done = true;
+      } catch (const common::NumericalError&) {
+        // The symmetric part of the hypoelastic tangent of a tensioned yarn is indefinite (its
+        // skew part ~ sigma11 dwarfs the transverse moduli): switch to the exact tangent.
+        fallback_ = true;
+      }
     }
+    if (!done) {
+      SparseSolver& lu = lin_.kind() == LinearSolverKind::umfpack ? lin_ : umfpack();
+      if (!lu_analyzed_) lu.analyze(a_.K), lu_analyzed_ = true;
+      lu.factorize(a_.K);
+    }
+    rep.linear_solver = done ? "cholmod" : "umfpack";
     rep.factorization_s += seconds_since(t0);
     t0 = Clock::now();
-    Eigen::VectorXd x = lin_.solve(rhs);
+    Eigen::VectorXd x = rep.linear_solver == "cholmod" || !umf_ ? lin_.solve(rhs) : umf_->solve(rhs);
     rep.solve_s += seconds_since(t0);
     return x;
+  }
+
+  SparseSolver& umfpack() {
+    if (!umf_) umf_ = std::make_unique<SparseSolver>(LinearSolverKind::umfpack);
+    return *umf_;
   }
 
   MesoModel& model_;
   NewtonOptions opt_;
   SparseSolver lin_;
-  bool analyzed_ = false;
+  std::unique_ptr<SparseSolver> umf_;
+  bool analyzed_ = false, lu_analyzed_ = false, fallback_ = false;
   Assembly a_;
   Eigen::SparseMatrix<double> Ks_;
   Eigen::VectorXd q_, residual_;

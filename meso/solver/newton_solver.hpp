@@ -3,7 +3,9 @@
 /// prescribed increment, backtracking line search on |r|, automatic increment cut-back.
 /// The loop does no IO: it reports each increment through a callback.
 ///   cholmod: symmetric part of the tangent, CHOLMOD LL^T (quasi-Newton: the exact tangent of
-///            the hypoelastic law is unsymmetric);
+///            the hypoelastic law is unsymmetric); when that part is not positive definite (a
+///            tensioned yarn: skew part ~ sigma11 >> transverse moduli) the run switches to
+///            UMFPACK on the exact tangent, and the report says so;
 ///   umfpack: exact unsymmetric tangent, UMFPACK LU (quadratic convergence).
 #include <Eigen/Core>
 #include <functional>
@@ -34,6 +36,7 @@ struct IncrementReport {
   int cutbacks = 0;                   ///< failed attempts before this one converged
   std::vector<double> residual_norms; ///< |r_active| per iteration [N]
   double assembly_s = 0, factorization_s = 0, solve_s = 0, wall_s = 0;
+  std::string linear_solver;          ///< the one used last: "cholmod" or "umfpack"
   bool converged = false;
 };
 

@@ -11,6 +11,7 @@ struct SparseSolver::Impl {
   Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
   bool analyzed = false;
+  Impl() { llt.cholmod().print = 0; }  // failures are reported by exception, not on stderr
 };
 
 LinearSolverKind linear_solver_from_string(const std::string& name) {
