@@ -26,21 +26,6 @@ Table2D::Table2D(double x0, double dx, int nx, double y0, double dy, int ny, std
   inv_dy_ = 1.0 / dy_;
 }
 
-Table2D::Loc Table2D::loc(double v, double v0, double inv_d, int n) const {
-  const double s = (v - v0) * inv_d;
-  if (s <= 0.0) return {0, below_ == Outside::clamp ? 0.0 : s};
-  if (s >= n - 1) return {n - 2, above_ == Outside::clamp ? 1.0 : s - (n - 2)};
-  const int i = static_cast<int>(s);
-  return {i, s - i};
-}
-
-double Table2D::operator()(double x, double y) const {
-  const Loc a = loc(x, x0_, inv_dx_, nx_), b = loc(y, y0_, inv_dy_, ny_);
-  const double z00 = at(a.i, b.i), z01 = at(a.i, b.i + 1), z10 = at(a.i + 1, b.i),
-               z11 = at(a.i + 1, b.i + 1);
-  return (1 - a.t) * ((1 - b.t) * z00 + b.t * z01) + a.t * ((1 - b.t) * z10 + b.t * z11);
-}
-
 double Table2D::slope_x(double x, double y) const {
   const double s = (x - x0_) * inv_dx_;
   if ((s < 0 && below_ == Outside::clamp) || (s >= nx_ - 1 && above_ == Outside::clamp)) return 0.0;

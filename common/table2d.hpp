@@ -14,7 +14,12 @@ class Table2D {
   Table2D(double x0, double dx, int nx, double y0, double dy, int ny, std::vector<double> z,
           Outside below, Outside above, std::string what = "table");
 
-  double operator()(double x, double y) const;
+  double operator()(double x, double y) const {
+    const Loc a = loc(x, x0_, inv_dx_, nx_), b = loc(y, y0_, inv_dy_, ny_);
+    const double* z = z_.data() + a.i * ny_ + b.i;
+    const double z00 = z[0], z01 = z[1], z10 = z[ny_], z11 = z[ny_ + 1];
+    return (1 - a.t) * ((1 - b.t) * z00 + b.t * z01) + a.t * ((1 - b.t) * z10 + b.t * z11);
+  }
   /// Partial derivative dz/dx (cell-wise constant in x, bilinear in y).
   double slope_x(double x, double y) const;
   double slope_y(double x, double y) const;
@@ -41,7 +46,13 @@ class Table2D {
     int i;
     double t;
   };
-  Loc loc(double v, double v0, double inv_d, int n) const;
+  Loc loc(double v, double v0, double inv_d, int n) const {
+    const double s = (v - v0) * inv_d;
+    if (s <= 0.0) return {0, below_ == Outside::clamp ? 0.0 : s};
+    if (s >= n - 1) return {n - 2, above_ == Outside::clamp ? 1.0 : s - (n - 2)};
+    const int i = static_cast<int>(s);
+    return {i, s - i};
+  }
 
   double x0_ = 0, dx_ = 1, inv_dx_ = 1, y0_ = 0, dy_ = 1, inv_dy_ = 1;
   int nx_ = 2, ny_ = 2;

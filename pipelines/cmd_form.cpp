@@ -1,7 +1,32 @@
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
 #include "pipelines/commands.hpp"
+#include "pipelines/form_output.hpp"
 
 namespace wovenform::pipelines {
+
 void add_form_command(CLI::App& app, const GlobalOptions& global) {
-  app.add_subcommand("form", "macro forming of a scene (SCENE.json)");
+  struct Options {
+    std::string scene, out = "out/form";
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "form",
+      "Macro forming of a scene: woven-cell explicit solver between rigid tools.\n"
+      "Kinds: square_box, hemisphere, picture_frame, bias_extension, general (data/schemas/scene.schema.json).\n"
+      "Writes DIR/summary.json, history.csv, elements.csv, result.xdmf + result.h5 (ParaView), shear_angle.png.");
+  cmd->add_option("SCENE", opt->scene, "scene file (JSON)")->required();
+  cmd->add_option("-o,--output", opt->out, "output directory")->capture_default_str();
+  cmd->callback([opt, &global] {
+    const auto s = run_form(opt->scene, opt->out, global.threads, global.quiet);
+    if (!global.quiet)
+      std::cout << "form: " << s["kind"].get<std::string>() << ", " << s["elements"] << " elements, " << s["steps"]
+                << " steps in " << s["wall_time_s"].get<double>() << " s; max shear angle "
+                << s["max_shear_angle_deg"].get<double>() << " deg, energy balance error "
+                << s["energy_balance_rel_error"].get<double>() << "; results in " << opt->out << "/\n";
+  });
 }
+
 }  // namespace wovenform::pipelines

@@ -41,17 +41,17 @@ struct WovenPointState {
 /// The two force vectors of one sampling point: node k receives c1_k * A + c2_k * B.
 /// Returns the point state. u1, u2 unit yarn directions, l1, l2 stretches.
 template <class Tension, class Shear>
-inline WovenPointState woven_point(Vec3 u1, double l1, double e1, Vec3 u2, double l2, double e2,
+inline WovenPointState woven_point(Vec3 u1, double inv_l1, double e1, Vec3 u2, double inv_l2, double e2,
                                    double w1, double w2, double wc, double theta0,
                                    const Tension& tension, const Shear& shear, Vec3& A, Vec3& B) {
-  const double cs = dot(u1, u2);
-  const double sn = std::sqrt(std::max(1.0 - cs * cs, 1e-24));
+  const double cs = std::clamp(dot(u1, u2), -1.0, 1.0);
+  const double inv_sn = 1.0 / std::sqrt(std::max(1.0 - cs * cs, 1e-24));
   // theta = acos(cs) = pi/2 - asin(cs)
-  const double gamma = theta0 - 0.5 * std::numbers::pi + std::asin(std::clamp(cs, -1.0, 1.0));
+  const double gamma = theta0 - 0.5 * std::numbers::pi + std::asin(cs);
   const double T11 = tension.t11(e1, e2), T22 = tension.t22(e1, e2);
-  const double cc = wc * shear(gamma) / sn;
-  const double a1 = w1 * T11 - cc * cs / l1, b1 = cc / l1;
-  const double a2 = w2 * T22 - cc * cs / l2, b2 = cc / l2;
+  const double cc = wc * shear(gamma) * inv_sn;
+  const double b1 = cc * inv_l1, b2 = cc * inv_l2;
+  const double a1 = w1 * T11 - b1 * cs, a2 = w2 * T22 - b2 * cs;
   A = a1 * u1 + b1 * u2;
   B = a2 * u2 + b2 * u1;
   return {e1, e2, gamma, T11, T22};

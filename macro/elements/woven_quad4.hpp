@@ -31,27 +31,29 @@ template <class Tension, class Shear>
 inline WovenPointState quad_forces(const QuadRef& r, const Vec3* x, const Tension& tension,
                                    const Shear& shear, Vec3* f) {
   Vec3 u1[2], u2[2];
-  double l1[2], l2[2], e1[2], e2[2];
+  double il1[2], il2[2], e1[2], e2[2];
   for (int b = 0; b < 2; ++b) {
     Vec3 g{0, 0, 0};
     for (int k = 0; k < 4; ++k) g = g + r.c1[b][k] * x[k];
-    l1[b] = norm(g);
-    u1[b] = (1.0 / l1[b]) * g;
-    e1[b] = yarn_log(l1[b]);
+    const double l = norm(g);
+    il1[b] = 1.0 / l;
+    u1[b] = il1[b] * g;
+    e1[b] = yarn_log(l);
   }
   for (int a = 0; a < 2; ++a) {
     Vec3 g{0, 0, 0};
     for (int k = 0; k < 4; ++k) g = g + r.c2[a][k] * x[k];
-    l2[a] = norm(g);
-    u2[a] = (1.0 / l2[a]) * g;
-    e2[a] = yarn_log(l2[a]);
+    const double l = norm(g);
+    il2[a] = 1.0 / l;
+    u2[a] = il2[a] * g;
+    e2[a] = yarn_log(l);
   }
   Vec3 A[2] = {{0, 0, 0}, {0, 0, 0}}, B[2] = {{0, 0, 0}, {0, 0, 0}};  // A per row b, B per column a
   WovenPointState mean;
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b) {
       Vec3 Aab, Bab;
-      const WovenPointState s = woven_point(u1[b], l1[b], e1[b], u2[a], l2[a], e2[a], r.w1[a][b],
+      const WovenPointState s = woven_point(u1[b], il1[b], e1[b], u2[a], il2[a], e2[a], r.w1[a][b],
                                             r.w2[a][b], r.wc[a][b], r.theta0[a][b], tension, shear,
                                             Aab, Bab);
       A[b] = A[b] + Aab;

@@ -25,8 +25,9 @@ inline WovenPointState tri_forces(const TriRef& r, const Vec3* x, const Tension&
   Vec3 g2 = r.c2[0] * x[0] + r.c2[1] * x[1] + r.c2[2] * x[2];
   const double l1 = norm(g1), l2 = norm(g2);
   Vec3 A, B;
-  const WovenPointState s = woven_point((1.0 / l1) * g1, l1, yarn_log(l1), (1.0 / l2) * g2, l2,
-                                        yarn_log(l2), r.w1, r.w2, r.wc, r.theta0, tension, shear, A, B);
+  const double il1 = 1.0 / l1, il2 = 1.0 / l2;
+  const WovenPointState s = woven_point(il1 * g1, il1, yarn_log(l1), il2 * g2, il2, yarn_log(l2), r.w1,
+                                        r.w2, r.wc, r.theta0, tension, shear, A, B);
   for (int k = 0; k < 3; ++k) f[k] = r.c1[k] * A + r.c2[k] * B;
   return s;
 }

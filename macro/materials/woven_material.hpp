@@ -16,8 +16,10 @@ struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per
   double k1 = 0, k2 = 0;
   double t11(double e1, double) const { return e1 > 0 ? k1 * e1 : 0.0; }
   double t22(double, double e2) const { return e2 > 0 ? k2 * e2 : 0.0; }
-  double dt11(double e1, double) const { return e1 > 0 ? k1 : 0.0; }
-  double dt22(double, double e2) const { return e2 > 0 ? k2 : 0.0; }
+  /// Tangent bound for the stable step: the tension stiffness, also in compression (a yarn that
+  /// goes into tension within the next steps must not find the step too large).
+  double dt11(double, double) const { return k1; }
+  double dt22(double, double) const { return k2; }
   /// Largest tangent the law reaches in tension (time-step bound).
   double max_tangent_1() const { return k1; }
   double max_tangent_2() const { return k2; }
@@ -28,8 +30,12 @@ struct TableTension {  ///< bilinear tables over (e11, e22)
   const common::Table2D* T22 = nullptr;
   double t11(double e1, double e2) const { return (*T11)(e1, e2); }
   double t22(double e1, double e2) const { return (*T22)(e1, e2); }
-  double dt11(double e1, double e2) const { return T11->slope_x(e1, e2); }
-  double dt22(double e1, double e2) const { return T22->slope_y(e1, e2); }
+  /// Tangent bound for the stable step: the largest slope of the table (a crimp law's tangent
+  /// grows from ~0 to the yarn stiffness within a few steps of loading, faster than the step is
+  /// re-evaluated, so the current tangent would give unstable steps).
+  double dt11(double, double) const { return max_dt11; }
+  double dt22(double, double) const { return max_dt22; }
+  double max_dt11 = 0, max_dt22 = 0;
   double max_tangent_1() const { return T11->max_abs_slope_x(); }
   double max_tangent_2() const { return T22->max_abs_slope_y(); }
 };
@@ -75,7 +81,9 @@ struct WovenMaterial {
   double areal_density_t_per_mm2 = 1e-9;
   std::string description;        ///< for summaries: source and provenance
 
-  TableTension table_tension() const { return {&tables.t11_N, &tables.t22_N}; }
+  TableTension table_tension() const {
+    return {&tables.t11_N, &tables.t22_N, tables.t11_N.max_abs_slope_x(), tables.t22_N.max_abs_slope_y()};
+  }
   TableShear table_shear() const { return {&tables.c_Nmm}; }
   /// Largest tension tangent per unit width [N/mm] of both families (stable time step).
   double max_tension_stiffness_N_per_mm() const;

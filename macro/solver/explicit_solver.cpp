@@ -21,15 +21,15 @@ double seconds(Clock::time_point a, Clock::time_point b) {
 }
 /// Calls f(tension, shear) with the material's laws resolved once (not per element).
 template <class F>
-decltype(auto) with_laws(const WovenMaterial& m, F&& f) {
+decltype(auto) with_laws(const WovenMaterial& m, const TableTension& table, F&& f) {
   using TK = WovenMaterial::TensionKind;
   using SK = WovenMaterial::ShearKind;
   if (m.tension_kind == TK::linear) {
     if (m.shear_kind == SK::polynomial) return f(m.linear, m.polynomial);
     return f(m.linear, m.table_shear());
   }
-  if (m.shear_kind == SK::polynomial) return f(m.table_tension(), m.polynomial);
-  return f(m.table_tension(), m.table_shear());
+  if (m.shear_kind == SK::polynomial) return f(table, m.polynomial);
+  return f(table, m.table_shear());
 }
 }  // namespace
 
@@ -50,6 +50,7 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
                                  mesh.tri_weft[i], mat.warp_spacing_mm, mat.weft_spacing_mm));
   }
   const std::size_t nn = mesh.x0.size(), ne = element_count();
+  if (mat.tension_kind == WovenMaterial::TensionKind::table) table_tension_ = model_.material.table_tension();
   x_ = mesh.x0;
   v_.assign(nn, {0, 0, 0});
   f_int_.assign(nn, {0, 0, 0});
@@ -88,6 +89,7 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
   tool_v_.assign(model_.tools.size(), 0);
   tool_mass_.assign(model_.tools.size(), 0);
   tool_force_.assign(model_.tools.size(), {0, 0, 0});
+  tool_contact_stiffness_.assign(model_.tools.size(), 0.0);
   double total_mass = 0;
   for (double m : mass_) total_mass += m;
   for (std::size_t t = 0; t < model_.tools.size(); ++t) {
@@ -190,13 +192,15 @@ double ExplicitSolver::critical_step_impl(const Tension& tension, const Shear& s
 }
 
 double ExplicitSolver::critical_step(int* element) const {
-  return with_laws(model_.material, [&](const auto& t, const auto& s) { return critical_step_impl(t, s, element); });
+  return with_laws(model_.material, table_tension_, [&](const auto& t, const auto& s) { return critical_step_impl(t, s, element); });
 }
 
-double ExplicitSolver::contact_forces(double t, double dt) {
+double ExplicitSolver::contact_forces() {
   const std::size_t nn = x_.size();
   const double half = 0.5 * model_.thickness_mm;
-  const double kfac = settings_.penalty_factor / (dt * dt);
+  // node penalty stiffness k = factor m / dt0^2 with the step of the start: a later, smaller step
+  // only makes the contact more stable, never stiffer
+  const double kfac = settings_.penalty_factor / (penalty_dt_ * penalty_dt_);
   double max_pen = 0, fric_power = 0;
   std::fill(contact_.begin(), contact_.end(), 0);
   for (std::size_t ti = 0; ti < model_.tools.size(); ++ti) {
@@ -209,36 +213,42 @@ double ExplicitSolver::contact_forces(double t, double dt) {
       vreg = std::max(1e-3 * speed, 1e-3);
     }
     const double mu = tool.friction;
-    double fx = 0, fy = 0, fz = 0;
+    double fx = 0, fy = 0, fz = 0, ksum = 0;
     const long n_nodes = static_cast<long>(nn);
-#pragma omp parallel for schedule(static) if (parallel_) reduction(max : max_pen) reduction(+ : fx, fy, fz, fric_power)
-    for (long ni = 0; ni < n_nodes; ++ni) {
-      const std::size_t n = static_cast<std::size_t>(ni);
-      if (clamped_[n]) continue;
-      const SurfacePoint p = tool_closest(tool, offset, x_[n]);
-      const double g = half - p.distance;
-      if (!(g > 0)) continue;
-      max_pen = std::max(max_pen, g);
-      const double fn = kfac * mass_[n] * g;
-      Vec3 f = fn * p.normal;
-      if (mu > 0) {
-        const Vec3 vr = v_[n] - vt;
-        const Vec3 vtan = vr - dot(vr, p.normal) * p.normal;
-        const double s = mu * fn / std::sqrt(dot(vtan, vtan) + vreg * vreg);
-        const Vec3 ft = (-s) * vtan;
-        f = f + ft;
-        fric_power += dot(ft, vtan);
-      }
-      f_ext_[n] = f_ext_[n] + f;
-      contact_[n] = static_cast<int>(ti) + 1;
-      fx += f.x;
-      fy += f.y;
-      fz += f.z;
-    }
+    std::visit(
+        [&](const auto& shape) {
+#pragma omp parallel for schedule(static) if (parallel_) reduction(max : max_pen) reduction(+ : fx, fy, fz, fric_power, ksum)
+          for (long ni = 0; ni < n_nodes; ++ni) {
+            const std::size_t n = static_cast<std::size_t>(ni);
+            if (clamped_[n]) continue;
+            const SurfacePoint p = closest(shape, x_[n] - offset);
+            const double g = half - p.distance;
+            if (!(g > 0)) continue;
+            max_pen = std::max(max_pen, g);
+            const double k = kfac * mass_[n];
+            const double fn = k * g;
+            ksum += k;
+            Vec3 f = fn * p.normal;
+            if (mu > 0) {
+              const Vec3 vr = v_[n] - vt;
+              const Vec3 vtan = vr - dot(vr, p.normal) * p.normal;
+              const double s = mu * fn / std::sqrt(dot(vtan, vtan) + vreg * vreg);
+              const Vec3 ft = (-s) * vtan;
+              f = f + ft;
+              fric_power += dot(ft, vtan);
+            }
+            f_ext_[n] = f_ext_[n] + f;
+            contact_[n] = static_cast<int>(ti) + 1;
+            fx += f.x;
+            fy += f.y;
+            fz += f.z;
+          }
+        },
+        tool.shape);
     tool_force_[ti] = {fx, fy, fz};
+    tool_contact_stiffness_[ti] = ksum;
   }
   friction_power_ = fric_power;
-  (void)t;
   return max_pen;
 }
 
@@ -264,7 +274,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     // scale every element whose own step is below the target: dt ~ sqrt(m)
     const auto& mesh = model_.mesh;
     const double rho = mat.areal_density_t_per_mm2;
-    with_laws(mat, [&](const auto& ten, const auto& sh) {
+    with_laws(mat, table_tension_, [&](const auto& ten, const auto& sh) {
       for (std::size_t e = 0; e < ne; ++e) {
         double om2;
         if (e < qref_.size()) {
@@ -296,6 +306,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     dt_crit = critical_step(&ctrl);
   }
   double dt = settings_.time_step_factor * dt_crit;
+  penalty_dt_ = dt;
   sum.initial_time_step_s = dt;
   sum.min_time_step_s = dt;
   double total_mass = 0;
@@ -347,14 +358,14 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
 
   auto compute_forces = [&](bool store) {
     const auto a = Clock::now();
-    with_laws(mat, [&](const auto& ten, const auto& sh) {
+    with_laws(mat, table_tension_, [&](const auto& ten, const auto& sh) {
       internal_forces(ten, sh, store);
       return 0;
     });
     gather_forces();
     const auto b = Clock::now();
     std::fill(f_ext_.begin(), f_ext_.end(), Vec3{0, 0, 0});
-    max_pen = std::max(max_pen, contact_forces(t, dt));
+    max_pen = std::max(max_pen, contact_forces());
     t_contact += seconds(b, Clock::now());
     t_elem += seconds(a, b);
   };
@@ -440,7 +451,9 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
       } else if (tool.motion.kind == ToolMotion::Kind::force) {
         const double F = tool.motion.amplitude * profile_value(tool.motion.profile, t / (tool.motion.ramp_fraction * T));
         const double R = -dot(tool_force_[i], tool.motion.axis);  // fabric on the tool, along axis
-        const double c = tool_mass_[i] * std::sqrt(settings_.penalty_factor) / dt;  // dashpot, about half critical in full contact
+        // dashpot at 0.7 of critical damping on the current contact stiffness: the tool settles
+        // on the fabric instead of hammering it
+        const double c = 1.4 * std::sqrt(tool_contact_stiffness_[i] * tool_mass_[i]);
         const double a = (F + R - c * tool_v_[i]) / tool_mass_[i];
         const double vnew = tool_v_[i] + dt_avg * a;
         tool_s_[i] += dt * vnew;

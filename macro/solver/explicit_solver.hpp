@@ -80,7 +80,7 @@ class ExplicitSolver {
   template <class Tension, class Shear>
   double critical_step_impl(const Tension& tension, const Shear& shear, int* element) const;
   void gather_forces();
-  double contact_forces(double t, double dt);  ///< returns the max penetration
+  double contact_forces();  ///< adds contact forces to f_ext_; returns the max penetration
   void setup_mass();
 
   Model model_;
@@ -96,6 +96,9 @@ class ExplicitSolver {
   // tool state
   std::vector<double> tool_s_, tool_v_, tool_mass_;
   std::vector<Vec3> tool_force_;  ///< force of each tool on the fabric
+  std::vector<double> tool_contact_stiffness_;  ///< sum of the node penalty stiffnesses [N/mm]
+  TableTension table_tension_;  ///< views of the tables with their slope bounds, made once
+  double penalty_dt_ = 1;  ///< step that sets the penalty stiffness
   double friction_power_ = 0;
   bool parallel_ = true;
 };

@@ -23,7 +23,7 @@ Vec3 unit(Vec3 v) {
 /// Signed distance to the quadrant {u <= 0, v <= 0} and its gradient (du, dv).
 double quadrant_distance(double u, double v, double& du, double& dv) {
   if (u > 0 && v > 0) {
-    const double d = std::hypot(u, v);
+    const double d = std::sqrt(u * u + v * v);
     du = u / d;
     dv = v / d;
     return d;
@@ -43,7 +43,7 @@ double rounded_rect_distance(const RoundedRect& r, double x, double y, double& g
   const double qx = std::abs(x) - (r.a - r.rc), qy = std::abs(y) - (r.b - r.rc);
   double d;
   if (qx > 0 && qy > 0) {
-    const double L = std::hypot(qx, qy);
+    const double L = std::sqrt(qx * qx + qy * qy);
     gx = qx / L;
     gy = qy / L;
     d = L - r.rc;
