@@ -11,9 +11,9 @@ command -v ccx >/dev/null || { echo "calculix_peer: ccx not on PATH (scripts/ins
   /usr/bin/python3 -c '
 import json, sys
 b = json.load(sys.stdin)["benchmarks"][0]
-print(f"shared case: {int(b[\"dof\"])} dof, C3D8 / 2x2x2 hexahedra, NLGEOM, 10 increments")
-print(f"  wovenform: {b[\"ours_s\"]:.3f} s ({int(b[\"iterations\"])} Newton iterations, UMFPACK)")
-print(f"  ccx:       {b[\"ccx_s\"]:.3f} s (1 thread)")
-print(f"  ratio wovenform / ccx: {b[\"ours_over_ccx\"]:.2f}")
-print(f"  max |du|/max|u| = {b[\"u_diff_rel\"]:.2e}, |dR|/|R| = {b[\"R_diff_rel\"]:.2e}")
+print("shared case: %d dof, C3D8 / 2x2x2 hexahedra, NLGEOM, 10 increments" % b["dof"])
+print("  wovenform: %.3f s (%d Newton iterations, UMFPACK)" % (b["ours_s"], b["iterations"]))
+print("  ccx:       %.3f s (1 thread)" % b["ccx_s"])
+print("  ratio wovenform / ccx: %.2f" % b["ours_over_ccx"])
+print("  max |du|/max|u| = %.2e, |dR|/|R| = %.2e" % (b["u_diff_rel"], b["R_diff_rel"]))
 '
