@@ -15,5 +15,6 @@ struct GlobalOptions {
 void add_form_command(CLI::App& app, const GlobalOptions& global);
 void add_mesh_command(CLI::App& app, const GlobalOptions& global);
 void add_compare_command(CLI::App& app, const GlobalOptions& global);
+void add_drape_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace wovenform::pipelines
