@@ -201,11 +201,13 @@ json FormWriter::finish(const macro::RunSummary& run) {
   s["final_drives"] = tools;
   if (!pf_gamma_deg_.empty()) s["picture_frame"] = {{"shear_angle_deg", pf_gamma_deg_}, {"normalized_shear_force_N_per_mm", pf_fnorm_}};
   if (scene_.write_png) {
+    // signed shear angle; the range is symmetric when both signs occur
     const double maxabs = std::max(1.0, max_g);
+    const bool both_signs = *std::min_element(gdeg.begin(), gdeg.end()) < -0.05 * maxabs;
     write_field_png(dir_ + "/shear_angle.png", x_, mesh.quads, mesh.tris, gdeg,
-                    {scene_.kind + ": shear angle at t = " + common::to_string_g(time_s_) + " s, max " +
+                    {scene_.kind + ": shear angle at t = " + common::to_string_g(time_s_) + " s, max |angle| " +
                          common::to_string_g(std::round(max_g * 10) / 10) + " deg",
-                     "shear angle (deg)", -maxabs * 0 + std::min(0.0, *std::min_element(gdeg.begin(), gdeg.end())), maxabs, false, 1000, 800});
+                     "shear angle (deg)", both_signs ? -maxabs : 0.0, maxabs, false, 1000, 800});
   }
   s["files"] = {"summary.json", "history.csv", "elements.csv"};
   if (xdmf_) s["files"].insert(s["files"].end(), {"result.xdmf", "result.h5"});
@@ -230,7 +232,15 @@ void FormWriter::fail(const std::string& diagnosis) {
 json run_form(const std::string& scene_path, const std::string& out_dir, int threads, bool quiet) {
   macro::Scene scene = macro::load_scene(scene_path);
   if (threads > 0) scene.solver.threads = threads;
-  macro::ExplicitSolver solver(scene.model, scene.solver);
+  // the model checks (a tool inside the blank, degenerate elements) name the scene file
+  auto make_solver = [&] {
+    try {
+      return macro::ExplicitSolver(scene.model, scene.solver);
+    } catch (const common::InputError& e) {
+      throw common::InputError(scene_path + ": " + e.what());
+    }
+  };
+  macro::ExplicitSolver solver = make_solver();
   FormWriter writer(scene, solver, out_dir, quiet);
   try {
     const macro::RunSummary run = solver.run(writer);

@@ -252,6 +252,39 @@ double ExplicitSolver::contact_forces() {
   return max_pen;
 }
 
+double ExplicitSolver::scale_masses(double target) {
+  const auto& mesh = model_.mesh;
+  const double rho = model_.material.areal_density_t_per_mm2;
+  bool changed = false;
+  with_laws(model_.material, table_tension_, [&](const auto& ten, const auto& sh) {
+    for (std::size_t e = 0; e < element_count(); ++e) {
+      double om2;
+      if (e < qref_.size()) {
+        const auto& q = mesh.quads[e];
+        const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
+        const double me = 0.25 * rho * qref_[e].area0 * elem_scale_[e];
+        const double m[4] = {me, me, me, me};
+        om2 = quad_omega2(qref_[e], x, m, ten, sh);
+      } else {
+        const std::size_t i = e - qref_.size();
+        const auto& tr = mesh.tris[i];
+        const Vec3 x[3] = {x_[tr[0]], x_[tr[1]], x_[tr[2]]};
+        const double me = rho * tref_[i].area0 / 3 * elem_scale_[e];
+        const double m[3] = {me, me, me};
+        om2 = tri_omega2(tref_[i], x, m, ten, sh);
+      }
+      const double dte = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
+      if (dte < target) {
+        elem_scale_[e] *= (target / dte) * (target / dte) * 1.0001;
+        changed = true;
+      }
+    }
+    return 0;
+  });
+  if (changed) setup_mass();
+  return 0;
+}
+
 RunSummary ExplicitSolver::run(SolverObserver& observer) {
   const auto t_start = Clock::now();
   if (settings_.threads > 0) omp_set_num_threads(settings_.threads);
@@ -269,40 +302,10 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     throw common::InputError("material: no tension stiffness, so no stable time step can be set; expected T11, T22 increasing with strain");
   sum.controlling_element = ctrl;
   sum.critical_time_step_s = dt_crit;
+  double m_physical = 0;
+  for (double m : physical_mass_) m_physical += m;
   if (settings_.mass_scaling_dt_s > 0) {
-    const double target = settings_.mass_scaling_dt_s / settings_.time_step_factor;
-    // scale every element whose own step is below the target: dt ~ sqrt(m)
-    const auto& mesh = model_.mesh;
-    const double rho = mat.areal_density_t_per_mm2;
-    with_laws(mat, table_tension_, [&](const auto& ten, const auto& sh) {
-      for (std::size_t e = 0; e < ne; ++e) {
-        double om2;
-        if (e < qref_.size()) {
-          const auto& q = mesh.quads[e];
-          const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
-          const double me = 0.25 * rho * qref_[e].area0;
-          const double m[4] = {me, me, me, me};
-          om2 = quad_omega2(qref_[e], x, m, ten, sh);
-        } else {
-          const std::size_t i = e - qref_.size();
-          const auto& tr = mesh.tris[i];
-          const Vec3 x[3] = {x_[tr[0]], x_[tr[1]], x_[tr[2]]};
-          const double me = rho * tref_[i].area0 / 3;
-          const double m[3] = {me, me, me};
-          om2 = tri_omega2(tref_[i], x, m, ten, sh);
-        }
-        const double dte = 2.0 / std::sqrt(om2);
-        elem_scale_[e] = dte < target ? (target / dte) * (target / dte) : 1.0;
-      }
-      return 0;
-    });
-    setup_mass();
-    double m0 = 0, m1 = 0;
-    for (std::size_t n = 0; n < nn; ++n) {
-      m0 += physical_mass_[n];
-      m1 += mass_[n];
-    }
-    sum.added_mass_rel = (m1 - m0) / m0;
+    scale_masses(settings_.mass_scaling_dt_s / settings_.time_step_factor);
     dt_crit = critical_step(&ctrl);
   }
   double dt = settings_.time_step_factor * dt_crit;
@@ -320,6 +323,11 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   std::vector<Vec3> v_prev(nn, {0, 0, 0});  // v at n-1/2
   double W_int = 0, W_ext = 0, W_contact = 0, W_fric = 0, W_damp = 0, KE = 0;
   double max_pen = 0;
+  double energy_scale = 0;  // largest energy so far, for the balance ratios
+  struct TracePoint {
+    double t, internal, kinetic, imbalance;
+  };
+  std::vector<TracePoint> trace;
   double t = 0, dt_prev = dt;
   long step = 0;
   int out_index = 0;
@@ -349,7 +357,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     o.contact_work_mJ = W_contact;
     o.friction_dissipation_mJ = -W_fric;
     o.damping_dissipation_mJ = W_damp;
-    const double scale = std::max({std::abs(W_ext), W_int + KE, 1e-30});
+    const double scale = std::max({energy_scale, std::abs(W_ext), W_int + KE, 1e-30});
     o.energy_balance_rel_error = std::abs(W_int + KE + W_damp - W_ext) / scale;
     (void)store_done;
     observer.on_output(o);
@@ -373,7 +381,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   compute_forces(true);
   emit(false);
   double next_out = T / settings_.output_count;
-  double work_scale = 0;  // largest |work in| so far, for blow-up detection
+  double work_scale = 0;    // largest |work in| so far, for blow-up detection
   while (t < T * (1 - 1e-12)) {
     if (++step > settings_.max_steps)
       throw common::NumericalError("explicit solver: more than " + std::to_string(settings_.max_steps) +
@@ -382,6 +390,8 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     // time step from the current tangent
     if (step % settings_.step_update_interval == 0) {
       int e = -1;
+      // mass scaling keeps the step at its target as elements shear or shorten
+      if (settings_.mass_scaling_dt_s > 0) scale_masses(settings_.mass_scaling_dt_s / settings_.time_step_factor);
       const double dc = critical_step(&e);
       dt = std::min(settings_.time_step_factor * dc, 1.25 * dt);
       sum.min_time_step_s = std::min(sum.min_time_step_s, dt);
@@ -493,16 +503,30 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
          << ". Lower solver.time_step_factor (<= 0.9) or add mass scaling.";
       throw common::NumericalError(os.str());
     }
-    if (t > 0.1 * T && W_int > 1e-9) sum.kinetic_to_internal_max = std::max(sum.kinetic_to_internal_max, KE / W_int);
-    const double scale = std::max({std::abs(W_ext), W_int + KE, 1e-30});
-    if (t > 0.05 * T)
-      sum.energy_balance_rel_error_max = std::max(sum.energy_balance_rel_error_max, std::abs(W_int + KE + W_damp - W_ext) / scale);
+    // balance and kinetic/internal ratios are judged at the end against the run's own energy
+    // scale, so that the first steps, where every energy is near zero, do not dominate
+    energy_scale = std::max({energy_scale, std::abs(W_ext), W_int + KE});
+    if (step % 10 == 0) trace.push_back({t, W_int, KE, std::abs(W_int + KE + W_damp - W_ext)});
     if (output_now) {
       emit(true);
       next_out = T * (out_index) / settings_.output_count;
     }
   }
   sum.steps = step;
+  {
+    double ie_max = 0;
+    for (const auto& p : trace) ie_max = std::max(ie_max, p.internal);
+    for (const auto& p : trace) {
+      sum.energy_balance_rel_error_max = std::max(sum.energy_balance_rel_error_max, p.imbalance / std::max(energy_scale, 1e-30));
+      if (p.internal >= 0.1 * ie_max && ie_max > 0)
+        sum.kinetic_to_internal_max = std::max(sum.kinetic_to_internal_max, p.kinetic / p.internal);
+    }
+  }
+  {
+    double m1 = 0;
+    for (double m : mass_) m1 += m;
+    sum.added_mass_rel = (m1 - m_physical) / m_physical;
+  }
   sum.max_penetration_mm = max_pen;
   sum.wall_time_s = seconds(t_start, Clock::now());
   sum.time_elements_s = t_elem;

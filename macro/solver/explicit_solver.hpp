@@ -15,7 +15,7 @@ namespace wovenform::macro {
 struct SolverSettings {
   double duration_s = 0.05;            ///< simulated time of the process
   double time_step_factor = 0.9;       ///< step = factor x critical step
-  double mass_scaling_dt_s = 0;        ///< > 0: scale element masses so the step is at least this
+  double mass_scaling_dt_s = 0;        ///< > 0: element masses raised (at the start and during the run) so the step stays at this
   double damping_per_s = 0;            ///< mass-proportional damping coefficient alpha [1/s]
   int output_count = 20;               ///< output steps after the initial state
   int threads = 0;                     ///< 0: OpenMP default
@@ -53,8 +53,10 @@ struct RunSummary {
   double initial_time_step_s = 0, min_time_step_s = 0, critical_time_step_s = 0;
   int controlling_element = -1;        ///< element that set the initial critical step
   double added_mass_rel = 0;           ///< mass added by mass scaling / physical mass
+  /// max over the run of |E_int + E_kin + damping - work in|, over the largest energy of the run
   double energy_balance_rel_error_max = 0;
-  double kinetic_to_internal_max = 0;  ///< over the stroke (after the first 10 % of the run)
+  /// max of E_kin / E_int over the stroke, i.e. where E_int is at least 10 % of its maximum
+  double kinetic_to_internal_max = 0;
   double max_penetration_mm = 0;
   double time_elements_s = 0, time_contact_s = 0, time_rest_s = 0;
   int threads = 1;
@@ -82,6 +84,8 @@ class ExplicitSolver {
   void gather_forces();
   double contact_forces();  ///< adds contact forces to f_ext_; returns the max penetration
   void setup_mass();
+  /// Raises element masses so that every element's stable step is at least `target` [s].
+  double scale_masses(double target);
 
   Model model_;
   SolverSettings settings_;
