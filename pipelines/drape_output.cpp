@@ -75,11 +75,22 @@ SceneDrape drape_scene(const macro::Scene& scene) {
   const Vec3 c{0.5 * (x0 + x1), 0.5 * (y0 + y1), zc};
   const double diag = std::hypot(x1 - x0, y1 - y0);
   macro::FishnetSpec spec;
-  try {
-    spec.start = dj.contains("start_mm") ? Vec3{dj["start_mm"][0].get<double>(), dj["start_mm"][1].get<double>(), dj["start_mm"][2].get<double>()}
-                                         : macro::ray_to_surface(surf, c, a, 2 * diag + norm(shift) + 10, 0.25 * r.cell_mm);
-  } catch (const common::NumericalError& e) {
-    throw InputError(file + ": at /drape: " + e.what() + " (give /drape/start_mm or another /drape/tool)");
+  // the fabric meets the mould from ahead of its motion (a punch); a fixed mould may be met from behind
+  Vec3 up = a;
+  if (dj.contains("start_mm")) {
+    spec.start = {dj["start_mm"][0].get<double>(), dj["start_mm"][1].get<double>(), dj["start_mm"][2].get<double>()};
+  } else {
+    const double reach = 2 * diag + norm(shift) + 10;
+    try {
+      spec.start = macro::ray_to_surface(surf, c, a, reach, 0.25 * r.cell_mm);
+    } catch (const common::NumericalError&) {
+      try {
+        up = -1.0 * a;
+        spec.start = macro::ray_to_surface(surf, c, up, reach, 0.25 * r.cell_mm);
+      } catch (const common::NumericalError& e) {
+        throw InputError(file + ": at /drape: " + e.what() + " (give /drape/start_mm or another /drape/tool)");
+      }
+    }
   }
   spec.warp_dir = mesh.warp_dir;
   spec.weft_dir = mesh.weft_dir;
@@ -94,10 +105,14 @@ SceneDrape drape_scene(const macro::Scene& scene) {
   spec.keep = [&, ref](int i, int j, Vec3 p) {
     const Vec3 X = ref(i, j);
     if (X.x < x0 - tol || X.x > x1 + tol || X.y < y0 - tol || X.y > y1 + tol) return false;  // beyond the blank
-    return dot(start_on - p, a) <= depth;                                                    // beyond the mould region
+    return dot(start_on - p, up) <= depth;                                                    // beyond the mould region
   };
   try {
-    start_on = macro::project_to_surface(surf, spec.start);
+    try {
+      start_on = macro::project_to_surface(surf, spec.start);
+    } catch (const common::NumericalError& e) {
+      throw InputError(e.what());
+    }
     const auto t0 = std::chrono::steady_clock::now();
     if (dj.value("directions", std::string("blank")) == "shear_minimising") {
       r.rotation_rad = macro::shear_minimising_rotation(surf, spec);
