@@ -71,8 +71,17 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
 
 void MesoModel::build_pattern() {
   const int ne = static_cast<int>(mesh_.hexes.size());
-  terms_.resize(ne);
+  terms_.assign(ne, {});
   std::vector<Eigen::Triplet<double>> trip;
+  for (const auto& form : forms_)
+    for (const auto& group : form->couplings()) {
+      std::vector<int> red;
+      for (int g : group)
+        for (const DofTerm& d : generalized_terms(g))
+          if (active_[d.reduced] >= 0) red.push_back(active_[d.reduced]);
+      for (int r : red)
+        for (int c : red) trip.emplace_back(r, c, 0.0);
+    }
   for (int e = 0; e < ne; ++e) {
     auto& t = terms_[e];
     for (int a = 0; a < 8; ++a)
@@ -87,6 +96,7 @@ void MesoModel::build_pattern() {
   pattern_.resize(num_active_, num_active_);
   pattern_.setFromTriplets(trip.begin(), trip.end());
   pattern_.makeCompressed();
+  ++pattern_version_;
   positions_.resize(ne);
   const int* outer = pattern_.outerIndexPtr();
   const int* inner = pattern_.innerIndexPtr();
@@ -157,8 +167,57 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
         }
     }
   }
+  trial_form_energy_ = 0;
+  if (!forms_.empty()) {
+    const DriverH H0 = drivers(q_), H1 = drivers(q1);
+    const int nn = dofs_.num_nodes();
+    Eigen::VectorXd fg = Eigen::VectorXd::Zero(3 * nn + 6);
+    std::vector<Eigen::Triplet<double>> kg;
+    for (const auto& form : forms_)
+      trial_form_energy_ += form->evaluate(u0, H0, u1, H1, tangent, fg, kg);
+    for (int g = 0; g < 3 * nn + 6; ++g)
+      if (fg[g] != 0.0)
+        for (const DofTerm& d : generalized_terms(g)) fint[d.reduced] += d.coef * fg[g];
+    if (tangent)
+      for (const auto& t : kg)
+        for (const DofTerm& r : generalized_terms(t.row())) {
+          const int row = active_[r.reduced];
+          if (row < 0) continue;
+          for (const DofTerm& c : generalized_terms(t.col())) {
+            const int col = active_[c.reduced];
+            const double v = r.coef * c.coef * t.value();
+            if (col >= 0)
+              a.K.coeffRef(row, col) += v;
+            else if (dq_p)
+              a.K_ap_dq[row] += v * (*dq_p)[c.reduced];
+          }
+        }
+  }
   a.internal_force_norm = fint.norm();
   a.residual = fint - load_factor * f_ext_;
+}
+
+std::vector<DofTerm> MesoModel::generalized_terms(int g) const {
+  const int nn = dofs_.num_nodes();
+  if (g < 3 * nn) return dofs_.terms(g / 3, g % 3);
+  const int d = g - 3 * nn;
+  return {DofTerm{dofs_.driver(d % 3, d / 3), 1.0}};
+}
+
+DriverH MesoModel::drivers(const Eigen::VectorXd& q) const {
+  DriverH H;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 3; ++i) H(i, j) = q[dofs_.driver(i, j)];
+  return H;
+}
+
+void MesoModel::add_form(std::shared_ptr<ExtraForm> form) {
+  form->update(displacements(), drivers(q_));
+  forms_.push_back(std::move(form));
+  build_pattern();
+  Assembly a;
+  evaluate(q_, 0.0, false, a);  // energy of the form at the converged state
+  form_energy_ = trial_form_energy_;
 }
 
 void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual) {
@@ -169,6 +228,13 @@ void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residua
   for (double w : trial_work_) work_elastic_ += w;
   hourglass_energy_ = trial_hg_;
   internal_energy_ = work_elastic_ + hourglass_energy_;
+  form_energy_ = trial_form_energy_;
+  bool changed = false;
+  for (const auto& form : forms_) {
+    form->commit();
+    changed = form->update(displacements(), drivers(q_)) || changed;
+  }
+  if (changed) build_pattern();
 }
 
 }  // namespace wovenform::meso

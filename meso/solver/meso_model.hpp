@@ -5,11 +5,13 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "meso/constraints/periodic_constraints.hpp"
 #include "meso/elements/hex8.hpp"
 #include "meso/mesh/hex_mesh.hpp"
+#include "meso/solver/extra_form.hpp"
 
 namespace wovenform::meso {
 
@@ -64,6 +66,16 @@ class MesoModel {
   /// Sum of the trial values of the last evaluation (for diagnostics).
   double trial_hourglass_energy() const { return trial_hg_; }
 
+  /// Adds a term to the residual (contact); its couplings join the pattern. The form is
+  /// updated from the current converged state first.
+  void add_form(std::shared_ptr<ExtraForm> form);
+  /// Incremented whenever the sparsity pattern is rebuilt (the solver then re-analyses).
+  int pattern_version() const { return pattern_version_; }
+  /// Energy stored in the forms at the converged state [mJ] (contact penalty energy).
+  double form_energy() const { return form_energy_; }
+  /// Drivers H at the reduced dofs q.
+  DriverH drivers(const Eigen::VectorXd& q) const;
+
  private:
   void build_pattern();
   struct Term { int local; int reduced; double coef; };
@@ -84,6 +96,10 @@ class MesoModel {
   std::vector<std::array<Eigen::Matrix3d, 8>> sigma_, trial_sigma_;
   std::vector<double> trial_work_, trial_hg_e_;
   double internal_energy_ = 0, hourglass_energy_ = 0, trial_hg_ = 0, work_elastic_ = 0;
+  std::vector<std::shared_ptr<ExtraForm>> forms_;
+  std::vector<DofTerm> generalized_terms(int g) const;
+  int pattern_version_ = 0;
+  double form_energy_ = 0, trial_form_energy_ = 0;
 };
 
 }  // namespace wovenform::meso

@@ -19,6 +19,10 @@ class IncrementSolver {
 
   /// One attempt from the converged state to load factor lambda1 with prescribed values.
   bool run(double lambda1, const Eigen::VectorXd& target, IncrementReport& rep) {
+    if (model_.pattern_version() != pattern_version_) {  // contact pairs changed the pattern
+      pattern_version_ = model_.pattern_version();
+      analyzed_ = lu_analyzed_ = false;
+    }
     const Eigen::VectorXd& qn = model_.q();
     const auto& pres = model_.prescribed();
     Eigen::VectorXd dq_p = Eigen::VectorXd::Zero(qn.size());
@@ -166,6 +170,7 @@ class IncrementSolver {
   Eigen::VectorXd q_, residual_;
   std::string reason_;
   double lambda_ = 0;
+  int pattern_version_ = -1;
 };
 }  // namespace
 

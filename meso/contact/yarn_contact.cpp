@@ -1,0 +1,362 @@
+#include "meso/contact/yarn_contact.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "common/errors.hpp"
+
+namespace wovenform::meso {
+namespace {
+
+/// Axis-aligned bounding volume tree over boxes (median split on the longest axis).
+class BoxTree {
+ public:
+  void build(std::vector<Eigen::AlignedBox3d> boxes) {
+    boxes_ = std::move(boxes);
+    order_.resize(boxes_.size());
+    std::iota(order_.begin(), order_.end(), 0);
+    nodes_.clear();
+    if (!boxes_.empty()) build_node(0, static_cast<int>(order_.size()));
+  }
+  /// Indices of the boxes that contain p.
+  void query(const Eigen::Vector3d& p, std::vector<int>& out) const {
+    if (nodes_.empty()) return;
+    int stack[128], top = 0;
+    stack[top++] = 0;
+    while (top) {
+      const Node& n = nodes_[stack[--top]];
+      if (!n.box.contains(p)) continue;
+      if (n.left < 0) {
+        for (int k = n.begin; k < n.end; ++k)
+          if (boxes_[order_[k]].contains(p)) out.push_back(order_[k]);
+      } else {
+        stack[top++] = n.left;
+        stack[top++] = n.right;
+      }
+    }
+  }
+
+ private:
+  struct Node {
+    Eigen::AlignedBox3d box;
+    int begin, end, left = -1, right = -1;
+  };
+  int build_node(int b, int e) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back({Eigen::AlignedBox3d(), b, e});
+    Eigen::AlignedBox3d box;
+    for (int k = b; k < e; ++k) box.extend(boxes_[order_[k]]);
+    nodes_[id].box = box;
+    if (e - b > 8) {
+      int axis;
+      box.sizes().maxCoeff(&axis);
+      const int m = (b + e) / 2;
+      std::nth_element(order_.begin() + b, order_.begin() + m, order_.begin() + e,
+                       [&](int i, int j) {
+                         return boxes_[i].center()[axis] < boxes_[j].center()[axis];
+                       });
+      const int l = build_node(b, m);
+      const int r = build_node(m, e);
+      nodes_[id].left = l;
+      nodes_[id].right = r;
+    }
+    return id;
+  }
+  std::vector<Eigen::AlignedBox3d> boxes_;
+  std::vector<int> order_;
+  std::vector<Node> nodes_;
+};
+
+Eigen::Vector4d shape(const Eigen::Vector2d& xi) {
+  const double a = xi[0], b = xi[1];
+  return 0.25 * Eigen::Vector4d((1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b),
+                                (1 - a) * (1 + b));
+}
+
+/// Normal penalty law with a C1 ramp of width delta: force p(g) >= 0 [N], dp/dg, energy [mJ].
+void normal_law(double k, double delta, double g, double& p, double& dp, double& w) {
+  if (delta <= 0) {
+    p = g < 0 ? -k * g : 0.0;
+    dp = g < 0 ? -k : 0.0;
+    w = g < 0 ? 0.5 * k * g * g : 0.0;
+    return;
+  }
+  if (g >= delta) {
+    p = dp = w = 0;
+  } else if (g >= 0) {
+    p = k * (delta - g) * (delta - g) / (2 * delta);
+    dp = -k * (delta - g) / delta;
+    w = k * std::pow(delta - g, 3) / (6 * delta);
+  } else {
+    p = k * (-g + 0.5 * delta);
+    dp = -k;
+    w = k * (delta * delta / 6 + 0.5 * g * g - 0.5 * g * delta);
+  }
+}
+}  // namespace
+
+bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
+                          double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal) {
+  xi.setZero();
+  for (int it = 0; it < 8; ++it) {
+    const double a = xi[0], b = xi[1];
+    const Eigen::Vector4d N = shape(xi);
+    const Eigen::Vector4d Na(-0.25 * (1 - b), 0.25 * (1 - b), 0.25 * (1 + b), -0.25 * (1 + b));
+    const Eigen::Vector4d Nb(-0.25 * (1 - a), -0.25 * (1 + a), 0.25 * (1 + a), 0.25 * (1 - a));
+    Eigen::Vector3d xm = Eigen::Vector3d::Zero(), ta = xm, tb = xm;
+    for (int k = 0; k < 4; ++k) xm += N[k] * x[k], ta += Na[k] * x[k], tb += Nb[k] * x[k];
+    const Eigen::Vector3d d = p - xm;
+    Eigen::Matrix2d A;
+    A << ta.dot(ta), ta.dot(tb), ta.dot(tb), tb.dot(tb);
+    const Eigen::Vector2d rhs(ta.dot(d), tb.dot(d));
+    const Eigen::Vector2d step = A.ldlt().solve(rhs);
+    if (!step.allFinite()) return false;
+    xi += step;
+    xi = xi.cwiseMax(-3.0).cwiseMin(3.0);
+    if (step.norm() < 1e-12) break;
+  }
+  const double a = xi[0], b = xi[1];
+  const Eigen::Vector4d N = shape(xi);
+  const Eigen::Vector4d Na(-0.25 * (1 - b), 0.25 * (1 - b), 0.25 * (1 + b), -0.25 * (1 + b));
+  const Eigen::Vector4d Nb(-0.25 * (1 - a), -0.25 * (1 + a), 0.25 * (1 + a), 0.25 * (1 - a));
+  Eigen::Vector3d xm = Eigen::Vector3d::Zero(), ta = xm, tb = xm;
+  for (int k = 0; k < 4; ++k) xm += N[k] * x[k], ta += Na[k] * x[k], tb += Nb[k] * x[k];
+  normal = ta.cross(tb);
+  const double nn = normal.norm();
+  if (!(nn > 0)) return false;
+  normal /= nn;
+  gap = normal.dot(p - xm);
+  // A little beyond the edge still counts, so that a node on the border of a master surface
+  // does not switch in and out of contact between iterations.
+  const double tol = 0.02;
+  return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
+}
+
+YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
+    : settings_(s), X_(mesh.nodes), Lx_(mesh.cell_x_mm), Ly_(mesh.cell_y_mm),
+      num_nodes_(static_cast<int>(mesh.nodes.size())) {
+  if (!(s.penalty_N_mm3 > 0) || !(s.friction >= 0) || !(s.ramp_mm >= 0) ||
+      !(s.tangential_ratio > 0))
+    throw common::InputError("contact", "settings",
+                             "penalty " + std::to_string(s.penalty_N_mm3) + ", friction " +
+                                 std::to_string(s.friction),
+                             "penalty > 0, friction >= 0, ramp >= 0, tangential ratio > 0");
+  if (mesh.yarn_surface.size() < 2)
+    throw common::InputError("contact", "yarn_surface", std::to_string(mesh.yarn_surface.size()),
+                             "surfaces of at least two yarns");
+  std::vector<double> area(mesh.nodes.size(), 0.0);
+  std::vector<int> yarn_of(mesh.nodes.size(), -1);
+  double edge_sum = 0;
+  int edges = 0;
+  for (int y = 0; y < static_cast<int>(mesh.yarn_surface.size()); ++y)
+    for (const SurfaceQuad& q : mesh.yarn_surface[y]) {
+      faces_.push_back({q.nodes, y});
+      const Eigen::Vector3d &a = X_[q.nodes[0]], &b = X_[q.nodes[1]], &c = X_[q.nodes[2]],
+                            &d = X_[q.nodes[3]];
+      const double A = 0.5 * (c - a).cross(d - b).norm();
+      for (int k = 0; k < 4; ++k) {
+        area[q.nodes[k]] += 0.25 * A;
+        yarn_of[q.nodes[k]] = y;
+        edge_sum += (X_[q.nodes[k]] - X_[q.nodes[(k + 1) % 4]]).norm();
+        ++edges;
+      }
+    }
+  for (int n = 0; n < static_cast<int>(area.size()); ++n)
+    if (area[n] > 0) slaves_.push_back({n, yarn_of[n], area[n]});
+  if (settings_.search_margin_mm < 0) settings_.search_margin_mm = edge_sum / std::max(edges, 1);
+  if (settings_.max_depth_mm < 0) settings_.max_depth_mm = 2 * settings_.search_margin_mm;
+  state_.assign(slaves_.size(), {});
+  trial_ = state_;
+}
+
+bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
+  auto x = [&](int n) -> Eigen::Vector3d { return X_[n] + u.segment<3>(3 * n); };
+  const double m = settings_.search_margin_mm + settings_.ramp_mm;
+  std::vector<Eigen::AlignedBox3d> boxes;
+  boxes.reserve(faces_.size());
+  for (const Face& f : faces_) {
+    Eigen::AlignedBox3d b;
+    for (int n : f.nodes) b.extend(x(n));
+    b.min().array() -= m;
+    b.max().array() += m;
+    boxes.push_back(b);
+  }
+  BoxTree tree;
+  tree.build(std::move(boxes));
+  const Eigen::Vector3d cx = Lx_ * (Eigen::Vector3d::UnitX() + H.col(0));
+  const Eigen::Vector3d cy = Ly_ * (Eigen::Vector3d::UnitY() + H.col(1));
+  const int range = settings_.periodic ? 1 : 0;
+  std::vector<Candidate> cand;
+  std::vector<int> hits;
+  for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
+    const Eigen::Vector3d p = x(slaves_[s].node);
+    for (int sx = -range; sx <= range; ++sx)
+      for (int sy = -range; sy <= range; ++sy) {
+        hits.clear();
+        tree.query(p - sx * cx - sy * cy, hits);
+        std::sort(hits.begin(), hits.end());
+        for (int f : hits)
+          if (settings_.two_pass ? faces_[f].yarn != slaves_[s].yarn
+                                 : faces_[f].yarn < slaves_[s].yarn)
+            cand.push_back({s, f, sx, sy});
+      }
+  }
+  const bool changed =
+      cand.size() != candidates_.size() ||
+      !std::equal(cand.begin(), cand.end(), candidates_.begin(), [](const auto& a, const auto& b) {
+        return a.slave == b.slave && a.face == b.face && a.sx == b.sx && a.sy == b.sy;
+      });
+  if (!changed) return false;
+  candidates_ = std::move(cand);
+  first_.assign(slaves_.size() + 1, 0);
+  for (const Candidate& c : candidates_) ++first_[c.slave + 1];
+  for (size_t s = 0; s < slaves_.size(); ++s) first_[s + 1] += first_[s];
+  groups_.clear();
+  for (const Candidate& c : candidates_) {
+    std::vector<int> g;
+    const int ns = slaves_[c.slave].node;
+    for (int i = 0; i < 3; ++i) g.push_back(3 * ns + i);
+    for (int n : faces_[c.face].nodes)
+      for (int i = 0; i < 3; ++i) g.push_back(3 * n + i);
+    for (int i = 0; i < 3; ++i) {
+      if (c.sx) g.push_back(3 * num_nodes_ + i);
+      if (c.sy) g.push_back(3 * num_nodes_ + 3 + i);
+    }
+    groups_.push_back(std::move(g));
+  }
+  report_.candidates = static_cast<int>(candidates_.size());
+  return true;
+}
+
+double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
+                             const Eigen::VectorXd& u1, const DriverH& H1, bool tangent,
+                             Eigen::VectorXd& f, std::vector<Eigen::Triplet<double>>& K) {
+  const double mu = settings_.friction, delta = settings_.ramp_mm;
+  const Eigen::Vector3d cx1 = Lx_ * (Eigen::Vector3d::UnitX() + H1.col(0));
+  const Eigen::Vector3d cy1 = Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1));
+  double energy = 0;
+  using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+  for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
+    PointState& st = trial_[s];
+    const PointState& old = state_[s];
+    st = PointState{};
+    const int ns = slaves_[s].node;
+    const Eigen::Vector3d p = X_[ns] + u1.segment<3>(3 * ns);
+    // Closest candidate face whose projection falls inside.
+    int best = -1;
+    double best_gap = 0, best_dist = 1e300;
+    Eigen::Vector2d best_xi = Eigen::Vector2d::Zero();
+    Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
+    for (int c = first_[s]; c < first_[s + 1]; ++c) {
+      const Candidate& cd = candidates_[c];
+      std::array<Eigen::Vector3d, 4> xm;
+      const Eigen::Vector3d shift = cd.sx * cx1 + cd.sy * cy1;
+      for (int k = 0; k < 4; ++k) {
+        const int n = faces_[cd.face].nodes[k];
+        xm[k] = X_[n] + u1.segment<3>(3 * n) + shift;
+      }
+      double g;
+      Eigen::Vector2d xi;
+      Eigen::Vector3d nrm;
+      if (!project(xm, p, g, xi, nrm)) continue;
+      if (g >= delta + settings_.search_margin_mm || g < -settings_.max_depth_mm) continue;
+      const double dist = std::abs(g);
+      if (dist < best_dist) best = c, best_dist = dist, best_gap = g, best_xi = xi, best_n = nrm;
+    }
+    if (best < 0 || best_gap >= delta) continue;
+    const Candidate& cd = candidates_[best];
+    const Eigen::Vector4d N = shape(best_xi);
+    // Generalized dofs of the pair and J = dr/dx, r = x_s - sum N_a x_a - shift.
+    std::vector<int> dofs;
+    for (int i = 0; i < 3; ++i) dofs.push_back(3 * ns + i);
+    for (int n : faces_[cd.face].nodes)
+      for (int i = 0; i < 3; ++i) dofs.push_back(3 * n + i);
+    const int nd0 = static_cast<int>(dofs.size());
+    if (cd.sx)
+      for (int i = 0; i < 3; ++i) dofs.push_back(3 * num_nodes_ + i);
+    if (cd.sy)
+      for (int i = 0; i < 3; ++i) dofs.push_back(3 * num_nodes_ + 3 + i);
+    const int nd = static_cast<int>(dofs.size());
+    Mat J = Mat::Zero(3, nd);
+    J.block<3, 3>(0, 0).setIdentity();
+    for (int k = 0; k < 4; ++k) J.block<3, 3>(0, 3 + 3 * k) = -N[k] * Eigen::Matrix3d::Identity();
+    int col = nd0;
+    if (cd.sx) J.block<3, 3>(0, col) = -cd.sx * Lx_ * Eigen::Matrix3d::Identity(), col += 3;
+    if (cd.sy) J.block<3, 3>(0, col) = -cd.sy * Ly_ * Eigen::Matrix3d::Identity();
+    // Relative displacement increment at the fixed projection point.
+    Eigen::VectorXd dx(nd);
+    for (int k = 0; k < nd; ++k) {
+      const int g = dofs[k];
+      if (g < 3 * num_nodes_) {
+        dx[k] = u1[g] - u0[g];
+      } else {
+        const int d = g - 3 * num_nodes_;
+        dx[k] = H1(d % 3, d / 3) - H0(d % 3, d / 3);
+      }
+    }
+    const Eigen::Vector3d dr = J * dx;
+    const double kn = settings_.penalty_N_mm3 * slaves_[s].area;
+    const double kt = settings_.tangential_ratio * kn;
+    double pn, dpn, wn;
+    normal_law(kn, delta, best_gap, pn, dpn, wn);
+    const Eigen::Vector3d& n = best_n;
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
+    const Eigen::Vector3d t_tr = P * old.t - kt * (P * dr);
+    const double tn = t_tr.norm();
+    Eigen::Vector3d t = t_tr;
+    Eigen::Matrix3d dt_dr = -kt * P;  // dt/dr for stick
+    Eigen::RowVector3d dp_dr = dpn * n.transpose();
+    Eigen::Vector3d dt_dp = Eigen::Vector3d::Zero();
+    if (tn > mu * pn) {  // slip: return to the cone
+      const Eigen::Vector3d d = tn > 0 ? Eigen::Vector3d(t_tr / tn) : Eigen::Vector3d::Zero();
+      t = mu * pn * d;
+      dt_dr = (mu * pn / std::max(tn, 1e-300)) * (Eigen::Matrix3d::Identity() - d * d.transpose()) *
+              (-kt * P);
+      dt_dp = mu * d;
+      st.slip = true;
+      st.dissipation = mu * pn * (tn - mu * pn) / kt;
+    }
+    const Eigen::Vector3d F = pn * n + t;  // force of the contact on the slave [N]
+    st.active = true;
+    st.t = t;
+    st.F = F;
+    st.gap = best_gap;
+    st.energy = wn + t.squaredNorm() / (2 * kt);
+    energy += st.energy;
+    const Eigen::VectorXd fe = -J.transpose() * F;
+    for (int k = 0; k < nd; ++k) f[dofs[k]] += fe[k];
+    if (tangent) {
+      const Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
+      const Eigen::MatrixXd Ke = -J.transpose() * dF * J;
+      for (int a = 0; a < nd; ++a)
+        for (int b = 0; b < nd; ++b)
+          if (Ke(a, b) != 0.0) K.emplace_back(dofs[a], dofs[b], Ke(a, b));
+    }
+  }
+  return energy;
+}
+
+void YarnContact::commit() {
+  ContactReport r;
+  r.candidates = static_cast<int>(candidates_.size());
+  r.dissipation_mJ = report_.dissipation_mJ;
+  for (size_t s = 0; s < trial_.size(); ++s) {
+    const PointState& st = trial_[s];
+    if (!st.active) continue;
+    ++r.active;
+    ++(st.slip ? r.slipping : r.sticking);
+    r.max_penetration_mm = std::max(r.max_penetration_mm, -st.gap);
+    r.normal_force_N += (st.F - st.t).norm();
+    r.tangential_force_N += st.t.norm();
+    r.stored_energy_mJ += st.energy;
+    r.dissipation_mJ += st.dissipation;
+    r.total_force_on_slaves += st.F;
+  }
+  state_ = trial_;
+  report_ = r;
+}
+
+}  // namespace wovenform::meso

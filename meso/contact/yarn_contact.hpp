@@ -1,0 +1,97 @@
+#pragma once
+/// Yarn-to-yarn contact (FORMULATION.md §2 "Contact"): node-to-surface, two passes (every yarn
+/// is slave against the surfaces of all the others, and master for them), penalty normal law
+/// with a C1 ramp over a small activation distance, Coulomb friction by an elastic predictor /
+/// return map on the tangential force (a stick stiffness, then slip at mu p).
+/// Candidate pairs (slave node, master quad, periodic image) come from an axis-aligned bounding
+/// volume tree of the master faces in the current configuration, rebuilt after every
+/// converged increment (large sliding). Within an increment the closest candidate face is
+/// chosen at every evaluation (bilinear projection).
+/// Tangent: normal part k J^T n n^T J, friction part consistent with the return map (hence
+/// unsymmetric); the curvature terms (order p / face size, p the penetration) are left out.
+/// Units mm, N.
+#include <array>
+#include <vector>
+
+#include "meso/mesh/hex_mesh.hpp"
+#include "meso/solver/extra_form.hpp"
+
+namespace wovenform::meso {
+
+struct ContactSettings {
+  double penalty_N_mm3 = 1e3;   ///< normal penalty per unit slave area eps_n [N/mm^3]
+  double ramp_mm = 0.0;         ///< activation distance delta: force starts at gap delta [mm]
+  double friction = 0.2;        ///< Coulomb coefficient mu [-]
+  double tangential_ratio = 1.0;  ///< stick stiffness k_t = ratio * k_n [-]
+  double search_margin_mm = -1;   ///< candidate distance; < 0: the mean surface edge length
+  bool periodic = true;         ///< search the in-plane periodic images of the master faces
+  bool two_pass = true;         ///< false: only yarns of higher index are slaves (one pass)
+  double max_depth_mm = -1;     ///< deeper "penetrations" are ignored (wrong side); < 0: 2 margins
+};
+
+/// Diagnostics at the converged state.
+struct ContactReport {
+  int candidates = 0;            ///< (slave, face, image) candidates
+  int active = 0, sticking = 0, slipping = 0;
+  double max_penetration_mm = 0;  ///< max(-g) over active slave nodes (>= 0)
+  double normal_force_N = 0;      ///< sum of the normal forces p
+  double tangential_force_N = 0;  ///< sum of |t|
+  double stored_energy_mJ = 0;    ///< penalty energy (normal + tangential spring)
+  double dissipation_mJ = 0;      ///< cumulated frictional dissipation
+  Eigen::Vector3d total_force_on_slaves = Eigen::Vector3d::Zero();  ///< sum p n + t [N]
+};
+
+class YarnContact : public ExtraForm {
+ public:
+  YarnContact(const HexMesh& mesh, ContactSettings settings);
+
+  bool update(const Eigen::VectorXd& u, const DriverH& H) override;
+  const std::vector<std::vector<int>>& couplings() const override { return groups_; }
+  double evaluate(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
+                  const DriverH& H1, bool tangent, Eigen::VectorXd& f,
+                  std::vector<Eigen::Triplet<double>>& K) override;
+  void commit() override;
+
+  /// At the converged state (after commit).
+  const ContactReport& report() const { return report_; }
+  const ContactSettings& settings() const { return settings_; }
+  int num_slave_nodes() const { return static_cast<int>(slaves_.size()); }
+
+  /// Normal gap of a point x to a master face (outward normal, bilinear projection) [mm], and
+  /// the local coordinates; for tests. Returns false when the projection falls outside.
+  static bool project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
+                      double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal);
+
+ private:
+  struct Face {
+    std::array<int, 4> nodes;
+    int yarn;
+  };
+  struct Slave {
+    int node, yarn;
+    double area;  ///< tributary reference area [mm^2]
+  };
+  struct Candidate {
+    int slave, face, sx, sy;
+  };
+  struct PointState {
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();  ///< tangential force on the slave [N]
+    Eigen::Vector3d F = Eigen::Vector3d::Zero();  ///< total contact force on the slave [N]
+    double energy = 0, dissipation = 0, gap = 0;
+    bool active = false, slip = false;
+  };
+
+  ContactSettings settings_;
+  std::vector<Eigen::Vector3d> X_;
+  double Lx_ = 0, Ly_ = 0;
+  int num_nodes_ = 0;
+  std::vector<Face> faces_;
+  std::vector<Slave> slaves_;
+  std::vector<Candidate> candidates_;              ///< sorted by slave
+  std::vector<int> first_;                         ///< candidates of slave s: [first_[s], first_[s+1])
+  std::vector<std::vector<int>> groups_;
+  std::vector<PointState> state_, trial_;
+  ContactReport report_;
+};
+
+}  // namespace wovenform::meso
