@@ -52,17 +52,23 @@ SceneDrape drape_scene(const macro::Scene& scene) {
     names += (names.empty() ? "" : ", ") + t.name;
     if (t.name == r.tool) tool = &t;
   }
-  if (!tool) throw InputError(file, "/drape/tool", "\"" + r.tool + "\"", "the name of a tool of the scene (" + (names.empty() ? std::string("none") : names) + ")");
+  if (!tool)
+    throw InputError(
+        file, "/drape/tool", "\"" + r.tool + "\"",
+        "the name of a tool of the scene (" + (names.empty() ? std::string("none") : names) + ")");
   // the tool at the end of its stroke: that is where the formed fabric lies on it
   const Vec3 a = tool->motion.axis;
   const bool driven = tool->motion.kind == macro::ToolMotion::Kind::displacement;
   const Vec3 shift = driven ? tool->motion.amplitude * a : Vec3{0, 0, 0};
-  macro::DrapeSurface surf{[tool, shift](Vec3 x) { return macro::tool_closest(*tool, shift, x); },
-                           dj.contains("offset_mm") ? dj["offset_mm"].get<double>() : 0.5 * scene.model.thickness_mm};
+  macro::DrapeSurface surf{
+      [tool, shift](Vec3 x) { return macro::tool_closest(*tool, shift, x); },
+      dj.contains("offset_mm") ? dj["offset_mm"].get<double>() : 0.5 * scene.model.thickness_mm};
   r.offset_mm = surf.offset_mm;
   const auto& mesh = scene.model.mesh;
   r.cell_mm = dj.contains("cell_mm") ? dj["cell_mm"].get<double>() : mesh.element_size_mm;
-  r.depth_mm = dj.contains("depth_mm") ? dj["depth_mm"].get<double>() : driven ? tool->motion.amplitude : std::numeric_limits<double>::infinity();
+  r.depth_mm = dj.contains("depth_mm") ? dj["depth_mm"].get<double>()
+               : driven                ? tool->motion.amplitude
+                                       : std::numeric_limits<double>::infinity();
   // blank outline (reference) and centre
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, zc = 0;
   for (const Vec3& p : mesh.x0) {
@@ -75,10 +81,12 @@ SceneDrape drape_scene(const macro::Scene& scene) {
   const Vec3 c{0.5 * (x0 + x1), 0.5 * (y0 + y1), zc};
   const double diag = std::hypot(x1 - x0, y1 - y0);
   macro::FishnetSpec spec;
-  // the fabric meets the mould from ahead of its motion (a punch); a fixed mould may be met from behind
+  // the fabric meets the mould from ahead of its motion (a punch); a fixed mould may be met from
+  // behind
   Vec3 up = a;
   if (dj.contains("start_mm")) {
-    spec.start = {dj["start_mm"][0].get<double>(), dj["start_mm"][1].get<double>(), dj["start_mm"][2].get<double>()};
+    spec.start = {dj["start_mm"][0].get<double>(), dj["start_mm"][1].get<double>(),
+                  dj["start_mm"][2].get<double>()};
   } else {
     const double reach = 2 * diag + norm(shift) + 10;
     try {
@@ -88,7 +96,8 @@ SceneDrape drape_scene(const macro::Scene& scene) {
         up = -1.0 * a;
         spec.start = macro::ray_to_surface(surf, c, up, reach, 0.25 * r.cell_mm);
       } catch (const common::NumericalError& e) {
-        throw InputError(file + ": at /drape: " + e.what() + " (give /drape/start_mm or another /drape/tool)");
+        throw InputError(file + ": at /drape: " + e.what() +
+                         " (give /drape/start_mm or another /drape/tool)");
       }
     }
   }
@@ -104,8 +113,9 @@ SceneDrape drape_scene(const macro::Scene& scene) {
   auto ref = [=](int i, int j) { return c + (r.cell_mm * i) * w0 + (r.cell_mm * j) * f0; };
   spec.keep = [&, ref](int i, int j, Vec3 p) {
     const Vec3 X = ref(i, j);
-    if (X.x < x0 - tol || X.x > x1 + tol || X.y < y0 - tol || X.y > y1 + tol) return false;  // beyond the blank
-    return dot(start_on - p, up) <= depth;                                                    // beyond the mould region
+    if (X.x < x0 - tol || X.x > x1 + tol || X.y < y0 - tol || X.y > y1 + tol)
+      return false;                         // beyond the blank
+    return dot(start_on - p, up) <= depth;  // beyond the mould region
   };
   try {
     try {
@@ -127,13 +137,16 @@ SceneDrape drape_scene(const macro::Scene& scene) {
     throw InputError(file + ": at /drape: " + e.what());
   }
   for (const auto& ij : r.net.node_ij) r.x_ref.push_back(ref(ij[0], ij[1]));
-  if (r.net.quads.empty()) throw InputError(file, "/drape", "a net without a single cell", "a mould region larger than one cell (check /drape/depth_mm, cell_mm, tool)");
+  if (r.net.quads.empty())
+    throw InputError(file, "/drape", "a net without a single cell",
+                     "a mould region larger than one cell (check /drape/depth_mm, cell_mm, tool)");
   return r;
 }
 
 namespace {
 Vec3 centroid(const std::vector<Vec3>& x, const std::array<int, 4>& q) {
-  return 0.25 * (x[static_cast<std::size_t>(q[0])] + x[static_cast<std::size_t>(q[1])] + x[static_cast<std::size_t>(q[2])] + x[static_cast<std::size_t>(q[3])]);
+  return 0.25 * (x[static_cast<std::size_t>(q[0])] + x[static_cast<std::size_t>(q[1])] +
+                 x[static_cast<std::size_t>(q[2])] + x[static_cast<std::size_t>(q[3])]);
 }
 
 /// Panels of cell values on the flat reference lattice, side by side, each with its colour bar.
@@ -142,9 +155,11 @@ struct Panel {
   const std::vector<double>* v;
   double vmin, vmax;
 };
-void write_panels_png(const std::string& path, const std::string& title, const std::vector<Vec3>& x_ref,
-                      const std::vector<std::array<int, 4>>& quads, const std::vector<Panel>& panels) {
-  const int pw = 520, ph = 520, bar = 130, top = 70, W = static_cast<int>(panels.size()) * (pw + bar) + 20, H = ph + top + 40;
+void write_panels_png(const std::string& path, const std::string& title,
+                      const std::vector<Vec3>& x_ref, const std::vector<std::array<int, 4>>& quads,
+                      const std::vector<Panel>& panels) {
+  const int pw = 520, ph = 520, bar = 130, top = 70,
+            W = static_cast<int>(panels.size()) * (pw + bar) + 20, H = ph + top + 40;
   common::Image img(W, H);
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
   for (const auto& q : quads)
@@ -154,7 +169,8 @@ void write_panels_png(const std::string& path, const std::string& title, const s
       ymin = std::min(ymin, x_ref[static_cast<std::size_t>(k)].y);
       ymax = std::max(ymax, x_ref[static_cast<std::size_t>(k)].y);
     }
-  const double s = std::min((pw - 20) / std::max(xmax - xmin, 1e-9), (ph - 40) / std::max(ymax - ymin, 1e-9));
+  const double s =
+      std::min((pw - 20) / std::max(xmax - xmin, 1e-9), (ph - 40) / std::max(ymax - ymin, 1e-9));
   img.text(10, 10, title, {0, 0, 0}, 2);
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const int ox = 10 + static_cast<int>(p) * (pw + bar), oy = top;
@@ -162,7 +178,8 @@ void write_panels_png(const std::string& path, const std::string& title, const s
     const double lo = panels[p].vmin, hi = panels[p].vmax > lo ? panels[p].vmax : lo + 1;
     for (std::size_t e = 0; e < quads.size(); ++e) {
       const double val = (*panels[p].v)[e];
-      const common::Rgb col = common::colormap(std::isnan(val) ? val : std::clamp((val - lo) / (hi - lo), 0.0, 1.0));
+      const common::Rgb col =
+          common::colormap(std::isnan(val) ? val : std::clamp((val - lo) / (hi - lo), 0.0, 1.0));
       double sx[4], sy[4];
       for (int k = 0; k < 4; ++k) {
         const Vec3 X = x_ref[static_cast<std::size_t>(quads[e][k])];
@@ -178,16 +195,22 @@ void write_panels_png(const std::string& path, const std::string& title, const s
     }
     common::colorbar(img, ox + pw, oy + 10, bar - 10, ph - 60, lo, hi, panels[p].bar);
   }
-  img.text(10, H - 28, "flat reference lattice of the net (x right, y up). grey: no form element within the match distance", {0, 0, 0}, 1);
+  img.text(10, H - 28,
+           "flat reference lattice of the net (x right, y up). grey: no form element within the "
+           "match distance",
+           {0, 0, 0}, 1);
   img.write_png(path);
 }
 }  // namespace
 
-DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& form_dir, const macro::FabricMesh* mesh) {
+DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& form_dir,
+                                      const macro::FabricMesh* mesh) {
   const std::string path = form_dir + "/elements.csv";
   const common::CsvTable t = common::read_csv(path);
-  const auto fx = common::column_as_double(t, "x_mm", path), fy = common::column_as_double(t, "y_mm", path),
-             fz = common::column_as_double(t, "z_mm", path), fg = common::column_as_double(t, "shear_angle_deg", path);
+  const auto fx = common::column_as_double(t, "x_mm", path),
+             fy = common::column_as_double(t, "y_mm", path),
+             fz = common::column_as_double(t, "z_mm", path),
+             fg = common::column_as_double(t, "shear_angle_deg", path);
   if (fx.empty()) throw InputError(path + ": no elements");
   double h_form = 0;
   if (std::ifstream in(form_dir + "/summary.json"); in) {
@@ -209,7 +232,9 @@ DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& fo
       key_pos[k] = centroid(mesh->x0, mesh->quads[k]);
     } else {
       const auto& tr = mesh->tris[k - mesh->quads.size()];
-      key_pos[k] = (1.0 / 3) * (mesh->x0[static_cast<std::size_t>(tr[0])] + mesh->x0[static_cast<std::size_t>(tr[1])] + mesh->x0[static_cast<std::size_t>(tr[2])]);
+      key_pos[k] = (1.0 / 3) * (mesh->x0[static_cast<std::size_t>(tr[0])] +
+                                mesh->x0[static_cast<std::size_t>(tr[1])] +
+                                mesh->x0[static_cast<std::size_t>(tr[2])]);
     }
   }
   // uniform bucket grid of the form centroids, bucket = match distance
@@ -219,7 +244,8 @@ DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& fo
     return (q(x) << 42) | (q(y) << 21) | q(z);
   };
   std::unordered_map<long long, std::vector<std::size_t>> grid;
-  for (std::size_t k = 0; k < fx.size(); ++k) grid[key(key_pos[k].x, key_pos[k].y, key_pos[k].z)].push_back(k);
+  for (std::size_t k = 0; k < fx.size(); ++k)
+    grid[key(key_pos[k].x, key_pos[k].y, key_pos[k].z)].push_back(k);
   double s2 = 0, sum = 0, gap = 0;
   for (std::size_t e = 0; e < d.net.quads.size(); ++e) {
     const Vec3 pf = centroid(d.net.x, d.net.quads[e]);
@@ -261,21 +287,27 @@ DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& fo
   return c;
 }
 
-json run_drape(const std::string& scene_path, const std::string& out_dir, const std::string& compare_form_dir, bool quiet) {
+json run_drape(const std::string& scene_path, const std::string& out_dir,
+               const std::string& compare_form_dir, bool quiet) {
   const auto t0 = std::chrono::steady_clock::now();
   const macro::Scene scene = macro::load_scene(scene_path);
   if (!compare_form_dir.empty() && !fs::exists(compare_form_dir + "/elements.csv"))
-    throw InputError("--compare-form: " + compare_form_dir + "/elements.csv not found (expected the output directory of `wovenform form`)");
+    throw InputError("--compare-form: " + compare_form_dir +
+                     "/elements.csv not found (expected the output directory of `wovenform form`)");
   const SceneDrape d = drape_scene(scene);
   const auto& net = d.net;
   const json& dj = scene.input.contains("drape") ? scene.input["drape"] : json::object();
-  double lock = dj.contains("locking_angle_deg") ? dj["locking_angle_deg"].get<double>() / deg : locking_angle_from_shear(scene.model.material);
-  const std::string lock_source = dj.contains("locking_angle_deg") ? "input /drape/locking_angle_deg"
-                                  : lock > 0 ? "shear curve: first angle where dC/dgamma reaches 10 times its smallest value (0-40 deg)"
+  double lock = dj.contains("locking_angle_deg") ? dj["locking_angle_deg"].get<double>() / deg
+                                                 : locking_angle_from_shear(scene.model.material);
+  const std::string lock_source = dj.contains("locking_angle_deg")
+                                      ? "input /drape/locking_angle_deg"
+                                  : lock > 0 ? "shear curve: first angle where dC/dgamma reaches "
+                                               "10 times its smallest value (0-40 deg)"
                                              : "none found in the shear curve up to 80 deg";
   fs::create_directories(out_dir);
-  for (const char* f : {"summary.json", "elements.csv", "result.xdmf", "result.h5", "shear_angle.png", "locking_exceedance.png",
-                        "drape_vs_form.json", "drape_vs_form.png"})
+  for (const char* f :
+       {"summary.json", "elements.csv", "result.xdmf", "result.h5", "shear_angle.png",
+        "locking_exceedance.png", "drape_vs_form.json", "drape_vs_form.png"})
     fs::remove(fs::path(out_dir) / f);
   const std::size_t nc = net.quads.size();
   std::vector<double> gdeg(nc), over(nc), e11(nc), e22(nc);
@@ -295,18 +327,23 @@ json run_drape(const std::string& scene_path, const std::string& out_dir, const 
     if (over[e] > 0) over_area += a;
   }
   {
-    common::CsvWriter w(out_dir + "/elements.csv", {"element", "warp_index", "weft_index", "x_mm", "y_mm", "z_mm", "x_ref_mm", "y_ref_mm",
-                                                    "shear_angle_deg", "eps11", "eps22", "locking_exceedance_deg"});
+    common::CsvWriter w(
+        out_dir + "/elements.csv",
+        {"element", "warp_index", "weft_index", "x_mm", "y_mm", "z_mm", "x_ref_mm", "y_ref_mm",
+         "shear_angle_deg", "eps11", "eps22", "locking_exceedance_deg"});
     for (std::size_t e = 0; e < nc; ++e) {
       const Vec3 p = centroid(net.x, net.quads[e]), P = centroid(d.x_ref, net.quads[e]);
-      w.row({static_cast<double>(e), static_cast<double>(net.cell_ij[e][0]), static_cast<double>(net.cell_ij[e][1]), p.x, p.y, p.z, P.x, P.y,
-             gdeg[e], e11[e], e22[e], over[e]});
+      w.row({static_cast<double>(e), static_cast<double>(net.cell_ij[e][0]),
+             static_cast<double>(net.cell_ij[e][1]), p.x, p.y, p.z, P.x, P.y, gdeg[e], e11[e],
+             e22[e], over[e]});
     }
     w.commit();
   }
   json s;
   s["status"] = "ok";
-  s["method"] = "kinematic fishnet: inextensible yarns, free rotation at the crossovers, no mechanics, no tool loads";
+  s["method"] =
+      "kinematic fishnet: inextensible yarns, free rotation at the crossovers, no mechanics, no "
+      "tool loads";
   s["kind"] = scene.kind;
   s["scene"] = scene.file;
   s["tool"] = d.tool;
@@ -329,7 +366,9 @@ json run_drape(const std::string& scene_path, const std::string& out_dir, const 
   s["locking_angle_deg"] = lock * deg;
   s["locking_angle_source"] = lock_source;
   s["locking_exceedance_area_fraction"] = over_area / area;
-  s["columns_not_applicable"] = "t11_N, t22_N (no mechanics) and wrinkle_indicator_deg (a net has no folds) are not written; eps11, eps22 are measured on the net (zero by construction, to round-off)";
+  s["columns_not_applicable"] =
+      "t11_N, t22_N (no mechanics) and wrinkle_indicator_deg (a net has no folds) are not written; "
+      "eps11, eps22 are measured on the net (zero by construction, to round-off)";
   s["drape_time_s"] = d.drape_time_s;
   s["files"] = {"summary.json", "elements.csv"};
   if (scene.write_xdmf) {
@@ -338,18 +377,24 @@ json run_drape(const std::string& scene_path, const std::string& out_dir, const 
     common::XdmfWriter x(out_dir, "result", cells, net.x.size());
     std::vector<double> xyz;
     for (const Vec3& p : net.x) xyz.insert(xyz.end(), {p.x, p.y, p.z});
-    x.add_step(0.0, xyz, {}, {{"shear_angle_deg", gdeg}, {"locking_exceedance_deg", over}, {"eps11", e11}, {"eps22", e22}});
+    x.add_step(0.0, xyz, {},
+               {{"shear_angle_deg", gdeg},
+                {"locking_exceedance_deg", over},
+                {"eps11", e11},
+                {"eps22", e22}});
     x.finish();
     s["files"].insert(s["files"].end(), {"result.xdmf", "result.h5"});
   }
   if (scene.write_png) {
     const double gmin = std::min(0.0, *std::min_element(gdeg.begin(), gdeg.end()));
     write_field_png(out_dir + "/shear_angle.png", net.x, net.quads, {}, gdeg,
-                    {scene.kind + " drape (fishnet on " + d.tool + "): shear angle, max " + to_string_g(std::round(max_g * 10) / 10) + " deg",
+                    {scene.kind + " drape (fishnet on " + d.tool + "): shear angle, max " +
+                         to_string_g(std::round(max_g * 10) / 10) + " deg",
                      "shear angle (deg)", gmin, std::max(1.0, max_g), false, 1000, 800});
     const double omax = *std::max_element(over.begin(), over.end());
     write_field_png(out_dir + "/locking_exceedance.png", net.x, net.quads, {}, over,
-                    {scene.kind + " drape: |shear| beyond the locking angle " + to_string_g(std::round(lock * deg * 10) / 10) + " deg (" +
+                    {scene.kind + " drape: |shear| beyond the locking angle " +
+                         to_string_g(std::round(lock * deg * 10) / 10) + " deg (" +
                          to_string_g(std::round(1000 * over_area / area) / 10) + " % of the area)",
                      "excess (deg)", 0, std::max(1.0, omax), false, 1000, 800});
     s["files"].insert(s["files"].end(), {"shear_angle.png", "locking_exceedance.png"});
@@ -358,7 +403,9 @@ json run_drape(const std::string& scene_path, const std::string& out_dir, const 
     const DrapeFormComparison c = compare_with_form(d, compare_form_dir, &scene.model.mesh);
     json cj;
     cj["form_dir"] = compare_form_dir;
-    cj["grid"] = "the drape's cells; each takes the form element nearest to it (by matched_by), within match_mm";
+    cj["grid"] =
+        "the drape's cells; each takes the form element nearest to it (by matched_by), within "
+        "match_mm";
     cj["matched_by"] = c.matched_by;
     cj["mean_position_gap_mm"] = c.mean_gap_mm;
     cj["max_position_gap_mm"] = c.max_gap_mm;
@@ -382,10 +429,13 @@ json run_drape(const std::string& scene_path, const std::string& out_dir, const 
       hi = std::max({hi, c.drape_deg[e], std::isnan(c.form_deg[e]) ? 0.0 : c.form_deg[e]});
     }
     write_panels_png(out_dir + "/drape_vs_form.png",
-                     scene.kind + ": shear angle, drape (fishnet) vs form (FE), RMS difference " + to_string_g(std::round(c.rms_diff_deg * 100) / 100) +
-                         " deg, max " + to_string_g(std::round(c.max_abs_diff_deg * 10) / 10) + " deg on " + std::to_string(c.matched) + " cells",
+                     scene.kind + ": shear angle, drape (fishnet) vs form (FE), RMS difference " +
+                         to_string_g(std::round(c.rms_diff_deg * 100) / 100) + " deg, max " +
+                         to_string_g(std::round(c.max_abs_diff_deg * 10) / 10) + " deg on " +
+                         std::to_string(c.matched) + " cells",
                      d.x_ref, net.quads,
-                     {{"drape", "shear (deg)", &c.drape_deg, lo, hi}, {"form (resampled)", "shear (deg)", &c.form_deg, lo, hi},
+                     {{"drape", "shear (deg)", &c.drape_deg, lo, hi},
+                      {"form (resampled)", "shear (deg)", &c.form_deg, lo, hi},
                       {"form - drape", "diff (deg)", &diff, -dmax, dmax}});
     s["compare_form"] = cj;
     s["files"].insert(s["files"].end(), {"drape_vs_form.json", "drape_vs_form.png"});

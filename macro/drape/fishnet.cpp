@@ -20,14 +20,15 @@ Vec3 unit(Vec3 a) { return (1.0 / norm(a)) * a; }
 Vec3 tangent_part(Vec3 d, Vec3 n) { return d - dot(d, n) * n; }
 
 std::string str(Vec3 p) {
-  return "(" + common::to_string_g(p.x) + ", " + common::to_string_g(p.y) + ", " + common::to_string_g(p.z) + ")";
+  return "(" + common::to_string_g(p.x) + ", " + common::to_string_g(p.y) + ", " +
+         common::to_string_g(p.z) + ")";
 }
 
 /// Root of g(s) = f(curve(s)) nearest s0 by Newton (derivative from the normal), with a bracketing
 /// scan over [lo, hi] as the fallback. Returns false without a root.
 template <class Curve, class Deriv>
-bool solve_on_curve(const DrapeSurface& surf, Curve curve, Deriv deriv, double s0, double lo, double hi,
-                    double tol, double& s_out, Vec3& p_out) {
+bool solve_on_curve(const DrapeSurface& surf, Curve curve, Deriv deriv, double s0, double lo,
+                    double hi, double tol, double& s_out, Vec3& p_out) {
   double s = s0;
   for (int it = 0; it < 25; ++it) {
     const Vec3 p = curve(s);
@@ -100,12 +101,14 @@ Vec3 ray_to_surface(const DrapeSurface& s, Vec3 x0, Vec3 dir, double reach_mm, d
     a = b;
     ga = gb;
   }
-  throw NumericalError("drape: the line through " + str(x0) + " along " + str(dir) + " does not meet the surface within " +
-                       common::to_string_g(reach_mm) + " mm");
+  throw NumericalError("drape: the line through " + str(x0) + " along " + str(dir) +
+                       " does not meet the surface within " + common::to_string_g(reach_mm) +
+                       " mm");
 }
 
 Fishnet drape_fishnet(const DrapeSurface& surf, const FishnetSpec& spec) {
-  if (!(spec.cell_mm > 0)) throw InputError("drape: cell size must be > 0 mm, got " + common::to_string_g(spec.cell_mm));
+  if (!(spec.cell_mm > 0))
+    throw InputError("drape: cell size must be > 0 mm, got " + common::to_string_g(spec.cell_mm));
   if (spec.i_min > 0 || spec.i_max < 0 || spec.j_min > 0 || spec.j_max < 0)
     throw InputError("drape: the node index ranges must contain the start node (0, 0)");
   const double h = spec.cell_mm, tol = 1e-10 * std::max(1.0, h);
@@ -113,7 +116,10 @@ Fishnet drape_fishnet(const DrapeSurface& surf, const FishnetSpec& spec) {
   std::vector<Vec3> X(static_cast<std::size_t>(ni) * nj);
   std::vector<Vec3> N(X.size());
   std::vector<char> ok(X.size(), 0);
-  auto id = [&](int i, int j) { return static_cast<std::size_t>(i - spec.i_min) + static_cast<std::size_t>(ni) * (j - spec.j_min); };
+  auto id = [&](int i, int j) {
+    return static_cast<std::size_t>(i - spec.i_min) +
+           static_cast<std::size_t>(ni) * (j - spec.j_min);
+  };
   std::size_t failed = 0;
   auto accept = [&](int i, int j, Vec3 p) {
     if (spec.keep && !spec.keep(i, j, p)) return;
@@ -128,14 +134,16 @@ Fishnet drape_fishnet(const DrapeSurface& surf, const FishnetSpec& spec) {
   const Vec3 n0 = surf.at(p0).normal;
   const Vec3 tw = tangent_part(spec.warp_dir, n0), tf = tangent_part(spec.weft_dir, n0);
   if (!(norm(tw) > 1e-9 * norm(spec.warp_dir)) || !(norm(tf) > 1e-9 * norm(spec.weft_dir)))
-    throw InputError("drape: a start direction is normal to the surface at the start node " + str(p0));
+    throw InputError("drape: a start direction is normal to the surface at the start node " +
+                     str(p0));
   net.start = p0;
   net.warp_dir = unit(tw);
   net.weft_dir = unit(tf);
   if (std::abs(dot(net.warp_dir, net.weft_dir)) > 1 - 1e-9)
     throw InputError("drape: the warp and weft start directions are parallel on the surface");
   accept(0, 0, p0);
-  if (!ok[id(0, 0)]) throw InputError("drape: the start node " + str(p0) + " is outside the drape region");
+  if (!ok[id(0, 0)])
+    throw InputError("drape: the start node " + str(p0) + " is outside the drape region");
 
   // generators: discrete geodesics by normal-section steps (chord h in the plane of t and n)
   auto walk = [&](Vec3 t, int di, int dj, int steps) {
@@ -171,7 +179,8 @@ Fishnet drape_fishnet(const DrapeSurface& surf, const FishnetSpec& spec) {
   walk(net.weft_dir, 0, 1, spec.j_max);
   walk(-1.0 * net.weft_dir, 0, -1, -spec.j_min);
 
-  // cells, quadrant by quadrant, row by row: node (i,j) from (i-si,j), (i,j-sj), diagonal (i-si,j-sj)
+  // cells, quadrant by quadrant, row by row: node (i,j) from (i-si,j), (i,j-sj), diagonal
+  // (i-si,j-sj)
   const double max_cos = std::sin(spec.max_shear_deg * std::numbers::pi / 180);
   for (int si : {1, -1})
     for (int sj : {1, -1}) {
@@ -234,7 +243,8 @@ Fishnet drape_fishnet(const DrapeSurface& surf, const FishnetSpec& spec) {
           g += 0.25 * std::asin(std::clamp(dot(g1, g2), -1.0, 1.0));  // pi/2 - angle(g1, g2)
         }
       double e = 0;
-      for (auto [a, b] : {std::pair{x1, x2}, {x4, x3}, {x1, x4}, {x2, x3}}) e = std::max(e, std::abs(std::log(norm(b - a) / h)));
+      for (auto [a, b] : {std::pair{x1, x2}, {x4, x3}, {x1, x4}, {x2, x3}})
+        e = std::max(e, std::abs(std::log(norm(b - a) / h)));
       net.quads.push_back({nid[k[0]], nid[k[1]], nid[k[2]], nid[k[3]]});
       net.cell_ij.push_back({i, j});
       net.gamma_rad.push_back(g);

@@ -6,8 +6,6 @@
 //    omega = pi/2 - gamma, u, v arc lengths along the yarns) integrated independently;
 //  - refinement: the shear at a fixed point converges at second order;
 //  - a triangulated sphere gives the analytic sphere's field.
-#include "macro/drape/fishnet.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +14,7 @@
 #include <numbers>
 
 #include "common/errors.hpp"
+#include "macro/drape/fishnet.hpp"
 
 using namespace wovenform::macro;
 
@@ -38,7 +37,8 @@ FishnetSpec square_spec(Vec3 start, double h, int n) {
 
 std::map<std::pair<int, int>, double> gamma_by_cell(const Fishnet& f) {
   std::map<std::pair<int, int>, double> m;
-  for (std::size_t c = 0; c < f.quads.size(); ++c) m[{f.cell_ij[c][0], f.cell_ij[c][1]}] = f.gamma_rad[c];
+  for (std::size_t c = 0; c < f.quads.size(); ++c)
+    m[{f.cell_ij[c][0], f.cell_ij[c][1]}] = f.gamma_rad[c];
   return m;
 }
 
@@ -51,7 +51,9 @@ double max_abs_gamma(const Fishnet& f) {
 /// Independent reference: omega_uv = -K sin(omega), omega = pi/2 on u = 0 and v = 0, on a grid of
 /// step k (arc length); returns gamma = pi/2 - omega at (u, v) = (m k, m k) for m = 0..n.
 std::vector<double> chebyshev_sphere_diagonal(double K, double k, int n) {
-  std::vector<std::vector<double>> w(static_cast<std::size_t>(n + 1), std::vector<double>(static_cast<std::size_t>(n + 1), 0.5 * std::numbers::pi));
+  std::vector<std::vector<double>> w(
+      static_cast<std::size_t>(n + 1),
+      std::vector<double>(static_cast<std::size_t>(n + 1), 0.5 * std::numbers::pi));
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const double pred = w[i + 1][j] + w[i][j + 1] - w[i][j];
@@ -154,8 +156,10 @@ TEST(Drape, SphereFollowsTheChebyshevNetEquationAndConvergesAtSecondOrder) {
     const Fishnet f = drape_fishnet(s, square_spec({0, 0, -R}, h, n + 1));
     err.push_back(std::abs(node_gamma(f, n, n) - g_ref));
   }
-  std::printf("sphere R 75, node u = v = 36 mm: Chebyshev-net reference %.4f deg; |fishnet - ref| h=4,2,1: %.2e %.2e %.2e deg\n",
-              g_ref * deg, err[0] * deg, err[1] * deg, err[2] * deg);
+  std::printf(
+      "sphere R 75, node u = v = 36 mm: Chebyshev-net reference %.4f deg; |fishnet - ref| h=4,2,1: "
+      "%.2e %.2e %.2e deg\n",
+      g_ref * deg, err[0] * deg, err[1] * deg, err[2] * deg);
   EXPECT_GT(g_ref * deg, 5.0);
   EXPECT_LT(err.back() * deg, 0.05) << "reference " << g_ref * deg << " deg";
   EXPECT_GT(err[0] / err[1], 3.0);
@@ -172,7 +176,8 @@ TEST(Drape, TriangulatedSphereMatchesTheAnalyticOne) {
     const double th = std::numbers::pi * a / nt;
     for (int b = 0; b < np; ++b) {
       const double ph = 2 * std::numbers::pi * b / np;
-      nodes.push_back({R * std::sin(th) * std::cos(ph), R * std::sin(th) * std::sin(ph), -R * std::cos(th)});
+      nodes.push_back(
+          {R * std::sin(th) * std::cos(ph), R * std::sin(th) * std::sin(ph), -R * std::cos(th)});
     }
   }
   auto ring = [&](int a, int b) { return 1 + (a - 1) * np + (b % np); };
@@ -184,10 +189,12 @@ TEST(Drape, TriangulatedSphereMatchesTheAnalyticOne) {
     }
   const TriangulatedShape tri = make_triangulated(nodes, tris, 10.0, "test sphere");
   const Fishnet ft = drape_fishnet(surface_of(tri), square_spec({0, 0, -R - 1}, 3.0, 12));
-  const Fishnet fa = drape_fishnet(surface_of(SphereShape{{0, 0, 0}, R}), square_spec({0, 0, -R - 1}, 3.0, 12));
+  const Fishnet fa =
+      drape_fishnet(surface_of(SphereShape{{0, 0, 0}, R}), square_spec({0, 0, -R - 1}, 3.0, 12));
   ASSERT_EQ(ft.quads.size(), fa.quads.size());
   double d = 0;
-  for (std::size_t c = 0; c < fa.quads.size(); ++c) d = std::max(d, std::abs(ft.gamma_rad[c] - fa.gamma_rad[c]));
+  for (std::size_t c = 0; c < fa.quads.size(); ++c)
+    d = std::max(d, std::abs(ft.gamma_rad[c] - fa.gamma_rad[c]));
   EXPECT_LT(d * deg, 0.5) << "max analytic " << max_abs_gamma(fa) * deg;
 }
 
