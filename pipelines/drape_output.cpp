@@ -393,7 +393,7 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
                      "shear angle (deg)", gmin, std::max(1.0, max_g), false, 1000, 800});
     const double omax = *std::max_element(over.begin(), over.end());
     write_field_png(out_dir + "/locking_exceedance.png", net.x, net.quads, {}, over,
-                    {scene.kind + " drape: |shear| beyond the locking angle " +
+                    {scene.kind + " drape: shear magnitude beyond the locking angle " +
                          to_string_g(std::round(lock * deg * 10) / 10) + " deg (" +
                          to_string_g(std::round(1000 * over_area / area) / 10) + " % of the area)",
                      "excess (deg)", 0, std::max(1.0, omax), false, 1000, 800});
