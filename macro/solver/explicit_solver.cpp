@@ -90,6 +90,7 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
   tool_mass_.assign(model_.tools.size(), 0);
   tool_force_.assign(model_.tools.size(), {0, 0, 0});
   tool_contact_stiffness_.assign(model_.tools.size(), 0.0);
+  recheck_at_.assign(model_.tools.size() * nn, -1.0);
   double total_mass = 0;
   for (double m : mass_) total_mass += m;
   for (std::size_t t = 0; t < model_.tools.size(); ++t) {
@@ -213,6 +214,9 @@ double ExplicitSolver::contact_forces() {
       vreg = std::max(1e-3 * speed, 1e-3);
     }
     const double mu = tool.friction;
+    const double search_radius = std::holds_alternative<TriangulatedShape>(tool.shape)
+                                     ? std::get<TriangulatedShape>(tool.shape).search_radius_mm
+                                     : 0.0;
     double fx = 0, fy = 0, fz = 0, ksum = 0;
     const long n_nodes = static_cast<long>(nn);
     std::visit(
@@ -221,9 +225,15 @@ double ExplicitSolver::contact_forces() {
           for (long ni = 0; ni < n_nodes; ++ni) {
             const std::size_t n = static_cast<std::size_t>(ni);
             if (clamped_[n]) continue;
+            double& recheck = recheck_at_[ti * nn + n];
+            if (travel_ < recheck) continue;  // cannot have reached the tool since it was last seen
             const SurfacePoint p = closest(shape, x_[n] - offset);
             const double g = half - p.distance;
-            if (!(g > 0)) continue;
+            if (!(g > 0)) {
+              const double gap = std::isfinite(p.distance) ? p.distance - half : search_radius - half;
+              recheck = travel_ + 0.5 * gap;
+              continue;
+            }
             max_pen = std::max(max_pen, g);
             const double k = kfac * mass_[n];
             const double fn = k * g;
@@ -324,6 +334,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   double W_int = 0, W_ext = 0, W_contact = 0, W_fric = 0, W_damp = 0, KE = 0;
   double max_pen = 0;
   double energy_scale = 0;  // largest energy so far, for the balance ratios
+  double max_tool_speed = 0;
   struct TracePoint {
     double t, internal, kinetic, imbalance;
   };
@@ -405,7 +416,8 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     // velocities v_{n+1/2}, positions x_{n+1}
     double dW_int = 0, dW_ext = 0, dW_c = 0, dW_d = 0, ke = 0;
     const long n_nodes = static_cast<long>(nn);
-#pragma omp parallel for schedule(static) if (parallel_) reduction(+ : dW_int, dW_ext, dW_c, dW_d, ke)
+    double vmax2 = 0;
+#pragma omp parallel for schedule(static) if (parallel_) reduction(+ : dW_int, dW_ext, dW_c, dW_d, ke) reduction(max : vmax2)
     for (long ni = 0; ni < n_nodes; ++ni) {
       const std::size_t n = static_cast<std::size_t>(ni);
       v_prev[n] = v_[n];
@@ -420,6 +432,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
       dW_d -= dot(fd, dx);
       const Vec3 vm = 0.5 * (v_prev[n] + v_[n]);
       ke += 0.5 * mass_[n] * dot(vm, vm);
+      vmax2 = std::max(vmax2, dot(v_[n], v_[n]));
       x_[n] = x_[n] + dt * v_[n];
     }
     // clamps: prescribed positions at t + dt, reactions from the equation of motion
@@ -452,6 +465,8 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
       clamp_d[c] = d1;
     }
     W_fric += friction_power_ * dt_avg;
+    double vtool = 0;
+    for (double v : tool_v_) vtool = std::max(vtool, std::abs(v));
     // tools
     for (std::size_t i = 0; i < ntool; ++i) {
       const Tool& tool = model_.tools[i];
@@ -470,6 +485,11 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
       }
       tool_v_[i] = (tool_s_[i] - s_old) / dt;
     }
+    // bound of how far any node moved relative to any tool: the contact search skips nodes that
+    // were farther from a tool than this distance grew since they were last checked
+    travel_ += (std::sqrt(vmax2) + std::max(vtool, max_tool_speed)) * dt;
+    max_tool_speed = 0;
+    for (double v : tool_v_) max_tool_speed = std::max(max_tool_speed, std::abs(v));
     W_int += dW_int;
     W_ext += dW_ext;
     W_contact += dW_c;

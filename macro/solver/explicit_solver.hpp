@@ -102,7 +102,9 @@ class ExplicitSolver {
   std::vector<Vec3> tool_force_;  ///< force of each tool on the fabric
   std::vector<double> tool_contact_stiffness_;  ///< sum of the node penalty stiffnesses [N/mm]
   TableTension table_tension_;  ///< views of the tables with their slope bounds, made once
-  double penalty_dt_ = 1;  ///< step that sets the penalty stiffness
+  double penalty_dt_ = 1;
+  std::vector<double> recheck_at_;  ///< per tool and node: travel at which to look again
+  double travel_ = 0;               ///< bound of relative node-tool motion since the start [mm]  ///< step that sets the penalty stiffness
   double friction_power_ = 0;
   bool parallel_ = true;
 };
