@@ -15,6 +15,8 @@ struct GlobalOptions {
 void add_form_command(CLI::App& app, const GlobalOptions& global);
 void add_mesh_command(CLI::App& app, const GlobalOptions& global);
 void add_compare_command(CLI::App& app, const GlobalOptions& global);
+void add_meso_command(CLI::App& app, const GlobalOptions& global);
+void add_run_command(CLI::App& app, const GlobalOptions& global);
 void add_drape_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace wovenform::pipelines

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   wp::add_form_command(app, global);
   wp::add_mesh_command(app, global);
   wp::add_compare_command(app, global);
+  wp::add_meso_command(app, global);
+  wp::add_run_command(app, global);
   wp::add_drape_command(app, global);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,329 @@
+#include "meso/virtual_tests/virtual_tests.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "common/errors.hpp"
+#include "meso/solver/macro_loads.hpp"
+
+namespace wovenform::meso {
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string k_name(double k) {
+  if (std::isinf(k)) return "biaxial_kinf";
+  std::ostringstream s;
+  s << "biaxial_k" << k;
+  return s.str();
+}
+
+int pinned_node(const DofMap& d) {
+  for (int n = 0; n < d.num_nodes(); ++n)
+    if (!d.is_dependent(n)) return n;
+  throw common::InputError("cell mesh", "nodes", "no independent node", "at least one");
+}
+
+/// Runs one macro path; fills the curve through `record` after every converged increment.
+LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const std::string& name,
+                        const std::function<MacroH(double)>& H,
+                        const std::function<void(LoadCaseResult&, const MacroH& R, const MacroH& h)>&
+                            record,
+                        int increments, const CaseProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LoadCaseResult res;
+  res.name = name;
+  std::unique_ptr<MesoModel> model;
+  std::shared_ptr<YarnContact> contact;
+  try {
+    model = std::make_unique<MesoModel>(
+        mesh, std::vector<YarnParams>{spec.material}, spec.hex, true,
+        [](const DofMap& d) { return macro_prescribed(d, pinned_node(d)); });
+    contact = std::make_shared<YarnContact>(mesh, spec.contact);
+    model->add_form(contact);
+  } catch (const common::InputError&) {
+    throw;
+  }
+  res.dof = model->dofs().num_reduced();
+  record(res, MacroH::Zero(), MacroH::Zero());
+  NewtonOptions opt = spec.newton;
+  opt.increments = increments;
+  opt.solver = LinearSolverKind::umfpack;  // friction: unsymmetric tangent
+  MacroH R_old = MacroH::Zero(), H_old = MacroH::Zero();
+  auto on_increment = [&](const IncrementReport& r) {
+    res.newton_iterations += r.iterations;
+    res.assembly_s += r.assembly_s;
+    res.factorization_s += r.factorization_s;
+    res.solve_s += r.solve_s;
+    res.linear_solver = r.linear_solver;
+    if (progress) progress(name, r);
+    if (!r.converged) {
+      ++res.cutbacks;
+      return;
+    }
+    ++res.increments;
+    res.reached = r.load_factor;
+    const MacroH R = driver_reactions(*model), h = H(r.load_factor);
+    res.driver_work_mJ += 0.5 * (R + R_old).cwiseProduct(h - H_old).sum();
+    R_old = R, H_old = h;
+    const ContactReport& c = contact->report();
+    res.max_penetration_mm = std::max(res.max_penetration_mm, c.max_penetration_mm);
+    res.internal_energy_mJ = model->internal_energy();
+    res.hourglass_energy_mJ = model->hourglass_energy();
+    res.contact_energy_mJ = model->form_energy();
+    res.friction_dissipation_mJ = c.dissipation_mJ;
+    res.contact_active = c.active;
+    res.contact_slipping = c.slipping;
+    record(res, R, h);
+  };
+  try {
+    solve_newton(*model, macro_path(H), opt, on_increment);
+    res.ok = true;
+  } catch (const NoConvergence& e) {
+    res.diagnosis = e.what();
+  } catch (const common::NumericalError& e) {
+    res.diagnosis = e.what();
+  }
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+}  // namespace
+
+double LoadCaseResult::energy_balance_error() const {
+  const double stored = internal_energy_mJ + contact_energy_mJ + friction_dissipation_mJ;
+  return std::abs(driver_work_mJ - stored) / std::max(std::abs(driver_work_mJ), 1e-300);
+}
+
+nlohmann::json LoadCaseResult::to_json() const {
+  nlohmann::json j;
+  j["name"] = name;
+  j["status"] = ok ? "ok" : "failed";
+  if (!ok) j["diagnosis"] = diagnosis;
+  if (name != "shear") j["k"] = std::isinf(k) ? nlohmann::json("inf") : nlohmann::json(k);
+  j["dof"] = dof;
+  j["increments"] = increments;
+  j["failed_attempts"] = cutbacks;
+  j["newton_iterations"] = newton_iterations;
+  j["load_factor_reached"] = reached;
+  j["largest_penetration_mm"] = max_penetration_mm;
+  j["internal_energy_mJ"] = internal_energy_mJ;
+  j["hourglass_energy_mJ"] = hourglass_energy_mJ;
+  j["hourglass_over_internal"] =
+      internal_energy_mJ != 0 ? hourglass_energy_mJ / internal_energy_mJ : 0.0;
+  j["contact_energy_mJ"] = contact_energy_mJ;
+  j["friction_dissipation_mJ"] = friction_dissipation_mJ;
+  j["driver_work_mJ"] = driver_work_mJ;
+  j["energy_balance_error"] = energy_balance_error();
+  j["contact_active_nodes"] = contact_active;
+  j["contact_slipping_nodes"] = contact_slipping;
+  j["linear_solver"] = linear_solver;
+  j["wall_time_s"] = wall_s;
+  j["assembly_s"] = assembly_s;
+  j["factorization_s"] = factorization_s;
+  j["solve_s"] = solve_s;
+  if (name == "shear") {
+    j["shear_angle_reached_deg"] = gamma_rad.empty() ? 0.0 : gamma_rad.back() * 180 / M_PI;
+  } else if (!eps11.empty()) {
+    j["final_eps11"] = eps11.back();
+    j["final_eps22"] = eps22.back();
+    j["final_T11_N"] = t11_N.back();
+    j["final_T22_N"] = t22_N.back();
+  }
+  return j;
+}
+
+VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::string& file) {
+  VirtualTestSpec s;
+  const auto& m = w.at("material");
+  s.material.E1 = m.at("E1_MPa");
+  s.material.E_eps = m.at("E_eps_MPa");
+  s.material.E0_crush = m.at("E0_crush_MPa");
+  s.material.q = m.at("q");
+  s.material.r = m.at("r");
+  s.material.G12 = s.material.G13 = s.material.G23 = m.at("G_MPa");
+  s.material.nu12 = s.material.nu13 = s.material.nu23 = m.at("nu");
+  try {
+    s.material.validate();
+  } catch (const common::InputError& e) {
+    throw common::InputError(file + ": /material: " + e.what());
+  }
+  const auto& c = w.at("contact");
+  s.contact.friction = c.at("friction");
+  s.contact.penalty_N_mm3 = c.at("penalty_N_mm3");
+  s.contact.ramp_mm = c.at("ramp_gaps").get<double>() * w.value("gap_mm", 0.01);
+  const auto& v = w.at("virtual_tests");
+  s.k_values.clear();
+  for (const auto& k : v.at("k_values"))
+    s.k_values.push_back(k.is_string() ? inf : k.get<double>());
+  std::sort(s.k_values.begin(), s.k_values.end());
+  if (s.k_values.front() != 0.0 || !std::isinf(s.k_values.back()) ||
+      std::adjacent_find(s.k_values.begin(), s.k_values.end()) != s.k_values.end())
+    throw common::InputError(file, "/virtual_tests/k_values", v.at("k_values").dump(),
+                             "distinct ratios including 0 and \"inf\"");
+  s.max_strain = v.at("max_strain");
+  s.increments_biaxial = v.at("increments_biaxial");
+  s.shear_max_rad = v.at("shear_max_deg").get<double>() * M_PI / 180;
+  s.increments_shear = v.at("increments_shear");
+  s.grid_points = v.at("grid_points");
+  s.shear_points = v.at("shear_points");
+  return s;
+}
+
+LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
+                           const CaseProgress& progress) {
+  const double e = spec.max_strain;
+  auto H = [=](double lambda) {
+    MacroH h = MacroH::Zero();
+    if (std::isinf(k)) {
+      h(1, 1) = lambda * e;
+    } else if (k <= 1) {
+      h(0, 0) = lambda * e, h(1, 1) = k * lambda * e;
+    } else {
+      h(1, 1) = lambda * e, h(0, 0) = lambda * e / k;
+    }
+    return h;
+  };
+  auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h) {
+    r.eps11.push_back(std::log1p(h(0, 0)));
+    r.eps22.push_back(std::log1p(h(1, 1)));
+    r.t11_N.push_back(warp_tension_per_yarn(mesh, R));
+    r.t22_N.push_back(weft_tension_per_yarn(mesh, R));
+  };
+  LoadCaseResult r = run_case(mesh, spec, k_name(k), H, record, spec.increments_biaxial, progress);
+  r.k = k;
+  return r;
+}
+
+LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
+                         const CaseProgress& progress) {
+  const double gmax = spec.shear_max_rad;
+  auto H = [=](double lambda) { return shear_H(lambda * gmax); };
+  auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h) {
+    // gamma from H: H(1,0) = sin(gamma/2).
+    const double g = 2 * std::asin(std::clamp(h(1, 0), -1.0, 1.0));
+    r.gamma_rad.push_back(g);
+    r.couple_Nmm.push_back(shear_couple(R, g));
+  };
+  return run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress);
+}
+
+std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
+                                              int threads, const CaseProgress& progress) {
+  const int nk = static_cast<int>(spec.k_values.size());
+  std::vector<LoadCaseResult> out(nk + 1);
+  std::vector<std::string> input_error(nk + 1);
+  // The shear case is the longest: start it first.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(threads, 1))
+  for (int c = 0; c <= nk; ++c) {
+    const int idx = c == 0 ? nk : c - 1;
+    try {
+      out[idx] = idx == nk ? run_shear(mesh, spec, progress)
+                           : run_biaxial(mesh, spec, spec.k_values[idx], progress);
+    } catch (const common::InputError& e) {
+      input_error[idx] = e.what();
+    } catch (const std::exception& e) {
+      out[idx].name = idx == nk ? "shear" : k_name(spec.k_values[idx]);
+      out[idx].diagnosis = e.what();
+    }
+  }
+  for (const auto& e : input_error)
+    if (!e.empty()) throw common::InputError(e);
+  return out;
+}
+
+namespace {
+/// Linear interpolation of y(x) on sorted samples, linear extrapolation at the ends.
+double interp(const std::vector<double>& x, const std::vector<double>& y, double v) {
+  if (x.size() == 1) return y[0];
+  size_t i = std::upper_bound(x.begin(), x.end(), v) - x.begin();
+  i = std::clamp<size_t>(i, 1, x.size() - 1);
+  const double t = (v - x[i - 1]) / (x[i] - x[i - 1]);
+  return y[i - 1] + t * (y[i] - y[i - 1]);
+}
+}  // namespace
+
+common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpec& spec,
+                                       const std::vector<LoadCaseResult>& cases) {
+  struct Ray {
+    double theta;
+    std::vector<double> s, t11, t22;
+  };
+  std::vector<Ray> rays;
+  const LoadCaseResult* shear = nullptr;
+  const double emax = std::log1p(spec.max_strain);
+  for (const auto& c : cases) {
+    if (c.name == "shear") {
+      shear = &c;
+      continue;
+    }
+    if (c.eps11.size() < 2) continue;  // nothing converged beyond the reference state
+    Ray r;
+    r.theta = std::isinf(c.k) ? M_PI / 2 : std::atan(c.k);
+    for (size_t i = 0; i < c.eps11.size(); ++i) {
+      const double rho = std::hypot(c.eps11[i], c.eps22[i]);
+      const double rho_sq = emax / std::max(std::cos(r.theta), std::sin(r.theta));
+      r.s.push_back(rho / rho_sq);
+      r.t11.push_back(c.t11_N[i]);
+      r.t22.push_back(c.t22_N[i]);
+    }
+    rays.push_back(std::move(r));
+  }
+  std::sort(rays.begin(), rays.end(), [](const Ray& a, const Ray& b) { return a.theta < b.theta; });
+  if (rays.size() < 2 || rays.front().theta != 0.0 || rays.back().theta != M_PI / 2)
+    throw common::NumericalError(
+        "meso tables: the rays k = 0 and k = inf must both have converged increments to span the "
+        "strain quadrant; " + std::to_string(rays.size()) + " usable rays");
+  if (!shear || shear->gamma_rad.size() < 3)
+    throw common::NumericalError("meso tables: the shear case has fewer than 2 converged increments");
+  const int n = spec.grid_points;
+  const double d = emax / (n - 1);
+  std::vector<double> z11(n * n), z22(n * n);
+  int clamped = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double e1 = i * d, e2 = j * d;
+      double v11 = 0, v22 = 0;
+      if (i || j) {
+        const double th = std::atan2(e2, e1);
+        const double s = std::hypot(e1, e2) / (emax / std::max(std::cos(th), std::sin(th)));
+        size_t b = 1;
+        while (b + 1 < rays.size() && rays[b].theta < th) ++b;
+        const Ray &ra = rays[b - 1], &rb = rays[b];
+        const double w = std::clamp((th - ra.theta) / (rb.theta - ra.theta), 0.0, 1.0);
+        v11 = (1 - w) * interp(ra.s, ra.t11, s) + w * interp(rb.s, rb.t11, s);
+        v22 = (1 - w) * interp(ra.s, ra.t22, s) + w * interp(rb.s, rb.t22, s);
+      } else {
+        v11 = 0.5 * (rays[0].t11[0] + rays.back().t11[0]);
+        v22 = 0.5 * (rays[0].t22[0] + rays.back().t22[0]);
+      }
+      clamped += (v11 < 0) + (v22 < 0);
+      z11[i * n + j] = std::max(v11, 0.0);
+      z22[i * n + j] = std::max(v22, 0.0);
+    }
+  common::MaterialTables t;
+  t.t11_N = common::Table2D(0, d, n, 0, d, n, z11, common::Outside::clamp, common::Outside::linear,
+                            "meso T11");
+  t.t22_N = common::Table2D(0, d, n, 0, d, n, z22, common::Outside::clamp, common::Outside::linear,
+                            "meso T22");
+  // Shear: resample the converged (gamma, C) points; C(0) = 0 by symmetry of the unloaded cell.
+  std::vector<double> g = shear->gamma_rad, c = shear->couple_Nmm;
+  t.c_Nmm = common::Table1D::resample(g, c, spec.shear_points, common::Outside::clamp,
+                                      common::Outside::linear, "meso C");
+  t.warp_spacing_mm = mesh.warp_spacing_mm;
+  t.weft_spacing_mm = mesh.weft_spacing_mm;
+  std::ostringstream notes;
+  notes << "tension: " << rays.size() << " biaxial rays eps22 = k eps11, grid interpolated "
+        << "linearly along the neighbouring rays at the same normalised radius, then linearly in "
+        << "the polar angle; " << clamped << " negative grid values set to 0. shear: implicit "
+        << "Newton with contact re-search after every increment and cut-backs, reached "
+        << g.back() * 180 / M_PI << " deg of " << spec.shear_max_rad * 180 / M_PI
+        << " deg; linear extrapolation above";
+  t.provenance["method"] = notes.str();
+  return t;
+}
+
+}  // namespace wovenform::meso

@@ -1,0 +1,84 @@
+#pragma once
+/// Virtual tests on the periodic unit cell (paper section 3, FORMULATION.md §2): biaxial
+/// tension along rays eps22 = k eps11 and picture-frame in-plane shear, solved by the meso Newton
+/// solver with yarn contact; the results assembled into the material tables of common/.
+/// Past the shear locking angle the same implicit Newton runs on (contact continuation: the
+/// contact pairs are re-searched after every converged increment, cut-back on failure); the
+/// shear curve ends where Newton stops and the table extends it linearly (stated in provenance).
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/material_tables.hpp"
+#include "meso/contact/yarn_contact.hpp"
+#include "meso/mesh/hex_mesh.hpp"
+#include "meso/solver/newton_solver.hpp"
+
+namespace wovenform::meso {
+
+struct VirtualTestSpec {
+  YarnParams material;
+  Hex8Settings hex;
+  ContactSettings contact;
+  NewtonOptions newton;
+  std::vector<double> k_values{0, 0.25, 0.5, 1, 2, 4, std::numeric_limits<double>::infinity()};
+  double max_strain = 0.02;       ///< engineering strain of the larger component at the ray end
+  int increments_biaxial = 8;
+  double shear_max_rad = 60 * M_PI / 180;
+  int increments_shear = 30;
+  int grid_points = 11;           ///< tension table points per axis
+  int shear_points = 31;
+};
+
+/// Reads the "material", "contact", "virtual_tests" keys of a schema-validated weave document
+/// (defaults filled); gap_mm scales the contact ramp. InputError naming `file` and the pointer.
+VirtualTestSpec virtual_tests_from_json(const nlohmann::json& weave, const std::string& file);
+
+/// One load case: its curve and its cost.
+struct LoadCaseResult {
+  std::string name;                 ///< "biaxial_k0.25", "biaxial_kinf", "shear"
+  double k = 0;                     ///< biaxial ratio (inf for weft only)
+  bool ok = false;
+  std::string diagnosis;            ///< why it failed (empty when ok)
+  /// Converged states, starting with the reference state: log strains, tensions per yarn [N],
+  /// shear angle [rad], couple per cell [N mm].
+  std::vector<double> eps11, eps22, t11_N, t22_N, gamma_rad, couple_Nmm;
+  int dof = 0, increments = 0, newton_iterations = 0, cutbacks = 0;
+  double max_penetration_mm = 0;
+  double internal_energy_mJ = 0, hourglass_energy_mJ = 0, contact_energy_mJ = 0;
+  double friction_dissipation_mJ = 0, driver_work_mJ = 0;
+  double wall_s = 0, assembly_s = 0, factorization_s = 0, solve_s = 0;
+  int contact_active = 0, contact_slipping = 0;
+  std::string linear_solver;
+  double reached = 0;               ///< load factor reached (1 = complete)
+  /// |work - (internal + contact + dissipation)| / work.
+  double energy_balance_error() const;
+  nlohmann::json to_json() const;
+};
+
+/// Progress of one case (increment converged or attempt failed), for the command's output.
+using CaseProgress = std::function<void(const std::string& name, const IncrementReport&)>;
+
+/// Runs one biaxial ray / the shear test from the unloaded cell. Never throws a numerical error:
+/// a case that does not converge comes back with ok = false, its diagnosis and the converged part.
+LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
+                           const CaseProgress& progress = {});
+LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
+                         const CaseProgress& progress = {});
+
+/// All cases (biaxial rays then shear), `threads` at a time (independent models).
+std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
+                                              int threads, const CaseProgress& progress = {});
+
+/// Tension tables on a uniform grid [0, ln(1 + max_strain)]^2 from the rays: a grid point at
+/// polar angle theta and radius rho is interpolated along the two neighbouring rays at the
+/// same normalised radius rho / rho_square(theta) (linear between converged points), then
+/// linearly in theta between the rays. Negative tensions (a compressed dry yarn) are set to 0.
+/// Shear table: C on a uniform gamma grid up to the last converged angle, linear above.
+/// Needs the rays k = 0 and k = inf and the shear case to have converged at least partly.
+common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpec& spec,
+                                       const std::vector<LoadCaseResult>& cases);
+
+}  // namespace wovenform::meso

@@ -1,0 +1,90 @@
+#include "pipelines/run_pipeline.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "common/atomic_file.hpp"
+#include "common/config.hpp"
+#include "common/errors.hpp"
+#include "common/table_file.hpp"
+#include "pipelines/compare/report.hpp"
+#include "pipelines/form_output.hpp"
+#include "pipelines/meso_output.hpp"
+
+namespace wovenform::pipelines {
+namespace fs = std::filesystem;
+
+nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string& out_dir,
+                            int threads, bool quiet) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  const nlohmann::json p =
+      common::load_validated(pipeline_path, common::schema_dir() + "/pipeline.schema.json");
+  const fs::path base = fs::absolute(pipeline_path).parent_path();
+  auto resolve = [&](const std::string& s) { return (base / s).lexically_normal().string(); };
+  const std::string weave = resolve(p["weave"]), scene = resolve(p["scene"]);
+  for (const auto& [key, path] : {std::pair{"/weave", weave}, std::pair{"/scene", scene}})
+    if (!fs::exists(path))
+      throw common::InputError(pipeline_path, key, path, "an existing file");
+  fs::create_directories(out_dir);
+  nlohmann::json summary;
+  summary["input"] = pipeline_path;
+  summary["stages"] = nlohmann::json::array();
+  auto stage = [&](const std::string& name, const std::string& line, double s) {
+    summary["stages"].push_back({{"stage", name}, {"detail", line}, {"wall_time_s", s}});
+    if (!quiet) std::cout << "[run] " << name << ": " << line << " (" << s << " s)\n" << std::flush;
+  };
+
+  // 1. tables, cached by the hash of the weave input.
+  auto t = Clock::now();
+  MesoRunOptions mo;
+  mo.density = p["density"];
+  mo.threads = threads > 0 ? threads : 2;
+  mo.quiet = true;
+  mo.overrides = p["virtual_tests"];
+  const std::string hash = meso_input_hash(weave, mo);
+  const fs::path cache =
+      fs::absolute(fs::path(out_dir)).parent_path() / p["cache_dir"].get<std::string>() / hash;
+  const std::string tables = (cache / "tables.h5").string();
+  bool reused = false;
+  if (fs::exists(tables) && fs::exists(cache / "summary.json")) {
+    const auto s = common::parse_json_file((cache / "summary.json").string());
+    reused = s.value("status", "") == "ok" && s.value("input_hash", "") == hash;
+  }
+  if (!reused) run_meso(weave, cache.string(), mo);  // throws (exit 3) if a case fails
+  stage("tables", (reused ? "reused " : "computed ") + tables, since(t));
+  summary["tables"] = tables;
+  summary["tables_hash"] = hash;
+  summary["tables_reused"] = reused;
+
+  // 2. forming scene with the computed tables.
+  t = Clock::now();
+  nlohmann::json sc = common::parse_json_file(scene);
+  sc["material"] = {{"tables", tables}};
+  const std::string scene_out = (fs::path(out_dir) / "scene.json").string();
+  common::write_text_atomic(scene_out, sc.dump(2) + "\n");
+  const nlohmann::json form = run_form(scene_out, out_dir + "/form", threads, true);
+  stage("form", "status " + form.value("status", std::string("?")) + " -> " + out_dir + "/form",
+        since(t));
+  summary["form"] = form;
+
+  // 3. comparison with stored data.
+  if (!p["compare"].empty()) {
+    t = Clock::now();
+    const auto mt = common::read_tables_h5(tables);
+    const auto c = compare::write_compare_outputs(out_dir + "/compare", tables, mt,
+                                                  p["compare"].get<std::vector<std::string>>());
+    stage("compare", "datasets " + p["compare"].dump() + " -> " + out_dir + "/compare", since(t));
+    summary["compare"] = c;
+  }
+  summary["status"] = "ok";
+  summary["wall_time_s"] = since(t0);
+  common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace wovenform::pipelines

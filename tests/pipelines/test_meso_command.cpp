@@ -1,0 +1,90 @@
+// `wovenform meso` and `wovenform run` on bad input: exit 2 with a message naming the file and
+// the JSON pointer, before any solve. (Solves of the cell are in the benchmark: see the report.)
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+std::string tmp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("wovenform_test_meso_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+int run(const std::string& args, std::string& err_text) {
+  const std::string err = tmp_dir("err") + "/stderr.txt";
+  const int s = std::system((std::string(WOVENFORM_BINARY) + " --quiet " + args + " 2>" + err).c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  err_text = ss.str();
+  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+}
+std::string write_weave(const std::string& dir, const std::function<void(nlohmann::json&)>& edit) {
+  std::ifstream in(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json");
+  nlohmann::json w = nlohmann::json::parse(in);
+  edit(w);
+  const std::string p = dir + "/weave.json";
+  std::ofstream(p) << w.dump(1);
+  return p;
+}
+}  // namespace
+
+TEST(MesoCommand, KValuesWithoutInfinityAreBadInput) {
+  const std::string d = tmp_dir("k");
+  const std::string w = write_weave(d, [](nlohmann::json& j) {
+    j["virtual_tests"]["k_values"] = {0, 1, 2};
+  });
+  std::string err;
+  EXPECT_EQ(run("meso " + w + " -o " + d + "/out", err), 2);
+  EXPECT_NE(err.find("/virtual_tests/k_values"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d + "/out/tables.h5"));
+}
+
+TEST(MesoCommand, NegativeFrictionIsBadInput) {
+  const std::string d = tmp_dir("mu");
+  const std::string w = write_weave(d, [](nlohmann::json& j) { j["contact"]["friction"] = -0.1; });
+  std::string err;
+  EXPECT_EQ(run("meso " + w + " -o " + d + "/out", err), 2);
+  EXPECT_NE(err.find("/contact/friction"), std::string::npos) << err;
+}
+
+TEST(MesoCommand, ShippedWeavesValidateWithMaterialKeys) {
+  // The same validation `meso` does: an unknown key or a wrong type would exit 2 here.
+  for (const char* name : {"plain_glass", "twill22_carbon"}) {
+    const std::string d = tmp_dir(name);
+    const std::string w = write_weave(d, [&](nlohmann::json& j) {
+      std::ifstream in(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/" + name + ".json");
+      j = nlohmann::json::parse(in);
+      j["virtual_tests"]["k_values"] = {0, "sideways"};  // the only bad value
+    });
+    std::string err;
+    EXPECT_EQ(run("meso " + w + " -o " + d + "/out", err), 2) << name;
+    EXPECT_NE(err.find("/virtual_tests/k_values/1"), std::string::npos) << err;
+    EXPECT_EQ(err.find("/material"), std::string::npos) << err;
+  }
+}
+
+TEST(RunCommand, MissingWeaveIsBadInput) {
+  const std::string d = tmp_dir("run");
+  std::ofstream(d + "/p.json") << R"({"weave": "nowhere.json", "scene": "nowhere_either.json"})";
+  std::string err;
+  EXPECT_EQ(run("run " + d + "/p.json -o " + d + "/out", err), 2);
+  EXPECT_NE(err.find("/weave"), std::string::npos) << err;
+}
+
+TEST(RunCommand, UnknownKeyIsBadInput) {
+  const std::string d = tmp_dir("run_key");
+  std::ofstream(d + "/p.json") << R"({"weave": "a.json", "scene": "b.json", "tabels": 1})";
+  std::string err;
+  EXPECT_EQ(run("run " + d + "/p.json -o " + d + "/out", err), 2);
+  EXPECT_NE(err.find("tabels"), std::string::npos) << err;
+}
