@@ -205,7 +205,7 @@ json FormWriter::finish(const macro::RunSummary& run) {
     const double maxabs = std::max(1.0, max_g);
     const bool both_signs = *std::min_element(gdeg.begin(), gdeg.end()) < -0.05 * maxabs;
     write_field_png(dir_ + "/shear_angle.png", x_, mesh.quads, mesh.tris, gdeg,
-                    {scene_.kind + ": shear angle at t = " + common::to_string_g(time_s_) + " s, max |angle| " +
+                    {scene_.kind + ": shear angle at t = " + common::to_string_g(time_s_) + " s, largest shear angle " +
                          common::to_string_g(std::round(max_g * 10) / 10) + " deg",
                      "shear angle (deg)", both_signs ? -maxabs : 0.0, maxabs, false, 1000, 800});
   }
