@@ -1,23 +1,28 @@
 # Thin wrapper: every target installs what is missing, configures, builds.
 BUILD ?= build
 JOBS ?= $(shell nproc)
-.PHONY: deps build demo test bench clean
+.PHONY: deps configure build demo test bench clean
 
 deps:
 	@bash scripts/install-deps.sh
 
-build: deps
+configure: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
+
+build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+demo: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target wovenform
 	@$(BUILD)/pipelines/wovenform form data/scenes/square_box.json -o out/demo
 	@echo "demo: results in out/demo (summary.json, history.csv, elements.csv, result.xdmf for ParaView, shear_angle.png)"
 
+# Tests run one at a time: several of them share a scratch folder under the system temp dir.
 test: build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@cd $(BUILD) && ctest --output-on-failure
 
-bench: build
+bench: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target wovenform_bench
 	@$(BUILD)/pipelines/wovenform_bench
 
 clean:

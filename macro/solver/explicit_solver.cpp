@@ -159,33 +159,34 @@ void ExplicitSolver::gather_forces() {
 }
 
 template <class Tension, class Shear>
-double ExplicitSolver::critical_step_impl(const Tension& tension, const Shear& shear, int* element) const {
+double ExplicitSolver::element_omega2(std::size_t e, const Tension& tension, const Shear& shear) const {
   const auto& mesh = model_.mesh;
   const double rho = model_.material.areal_density_t_per_mm2;
-  double best = std::numeric_limits<double>::infinity();
-  int best_e = -1;
-  for (std::size_t e = 0; e < qref_.size(); ++e) {
+  if (e < qref_.size()) {
     const auto& q = mesh.quads[e];
     const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
     const double me = 0.25 * rho * qref_[e].area0 * elem_scale_[e];
     const double m[4] = {me, me, me, me};
-    const double om2 = quad_omega2(qref_[e], x, m, tension, shear);
+    return quad_omega2(qref_[e], x, m, tension, shear);
+  }
+  const std::size_t i = e - qref_.size();
+  const auto& t = mesh.tris[i];
+  const Vec3 x[3] = {x_[t[0]], x_[t[1]], x_[t[2]]};
+  const double me = rho * tref_[i].area0 / 3 * elem_scale_[e];
+  const double m[3] = {me, me, me};
+  return tri_omega2(tref_[i], x, m, tension, shear);
+}
+
+template <class Tension, class Shear>
+double ExplicitSolver::critical_step_impl(const Tension& tension, const Shear& shear, int* element) const {
+  double best = std::numeric_limits<double>::infinity();
+  int best_e = -1;
+  for (std::size_t e = 0; e < element_count(); ++e) {
+    const double om2 = element_omega2(e, tension, shear);
     const double dt = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
     if (dt < best) {
       best = dt;
       best_e = static_cast<int>(e);
-    }
-  }
-  for (std::size_t e = 0; e < tref_.size(); ++e) {
-    const auto& t = mesh.tris[e];
-    const Vec3 x[3] = {x_[t[0]], x_[t[1]], x_[t[2]]};
-    const double me = rho * tref_[e].area0 / 3 * elem_scale_[qref_.size() + e];
-    const double m[3] = {me, me, me};
-    const double om2 = tri_omega2(tref_[e], x, m, tension, shear);
-    const double dt = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
-    if (dt < best) {
-      best = dt;
-      best_e = static_cast<int>(qref_.size() + e);
     }
   }
   if (element) *element = best_e;
@@ -262,29 +263,13 @@ double ExplicitSolver::contact_forces() {
   return max_pen;
 }
 
-double ExplicitSolver::scale_masses(double target) {
-  const auto& mesh = model_.mesh;
-  const double rho = model_.material.areal_density_t_per_mm2;
+void ExplicitSolver::scale_masses(double target) {
   bool changed = false;
   with_laws(model_.material, table_tension_, [&](const auto& ten, const auto& sh) {
     for (std::size_t e = 0; e < element_count(); ++e) {
-      double om2;
-      if (e < qref_.size()) {
-        const auto& q = mesh.quads[e];
-        const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
-        const double me = 0.25 * rho * qref_[e].area0 * elem_scale_[e];
-        const double m[4] = {me, me, me, me};
-        om2 = quad_omega2(qref_[e], x, m, ten, sh);
-      } else {
-        const std::size_t i = e - qref_.size();
-        const auto& tr = mesh.tris[i];
-        const Vec3 x[3] = {x_[tr[0]], x_[tr[1]], x_[tr[2]]};
-        const double me = rho * tref_[i].area0 / 3 * elem_scale_[e];
-        const double m[3] = {me, me, me};
-        om2 = tri_omega2(tref_[i], x, m, ten, sh);
-      }
+      const double om2 = element_omega2(e, ten, sh);
       const double dte = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
-      if (dte < target) {
+      if (dte < target) {  // dt grows with sqrt(m)
         elem_scale_[e] *= (target / dte) * (target / dte) * 1.0001;
         changed = true;
       }
@@ -292,7 +277,6 @@ double ExplicitSolver::scale_masses(double target) {
     return 0;
   });
   if (changed) setup_mass();
-  return 0;
 }
 
 RunSummary ExplicitSolver::run(SolverObserver& observer) {

@@ -79,13 +79,16 @@ class ExplicitSolver {
  private:
   template <class Tension, class Shear>
   void internal_forces(const Tension& tension, const Shear& shear, bool store_state);
+  /// Upper estimate of element e's squared highest frequency with its (scaled) mass share.
+  template <class Tension, class Shear>
+  double element_omega2(std::size_t e, const Tension& tension, const Shear& shear) const;
   template <class Tension, class Shear>
   double critical_step_impl(const Tension& tension, const Shear& shear, int* element) const;
   void gather_forces();
   double contact_forces();  ///< adds contact forces to f_ext_; returns the max penetration
   void setup_mass();
   /// Raises element masses so that every element's stable step is at least `target` [s].
-  double scale_masses(double target);
+  void scale_masses(double target);
 
   Model model_;
   SolverSettings settings_;
