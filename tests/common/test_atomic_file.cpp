@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -7,6 +9,8 @@
 #include "common/atomic_file.hpp"
 
 using namespace wovenform::common;
+using wovenform::testing::TempDir;
+using wovenform::testing::message_of;
 namespace fs = std::filesystem;
 
 namespace {
@@ -16,19 +20,10 @@ std::string slurp(const std::string& p) {
   s << in.rdbuf();
   return s.str();
 }
-struct TempDir {
-  fs::path dir = fs::temp_directory_path() / "wovenform_test_atomic";
-  TempDir() {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string operator/(const std::string& name) const { return (dir / name).string(); }
-};
 }  // namespace
 
 TEST(AtomicFile, WriteTextAtomicReplacesAndLeavesNoPartial) {
-  TempDir t;
+  TempDir t("wovenform_test_atomic");
   const std::string p = t / "a.txt";
   std::ofstream(p) << "old";
   write_text_atomic(p, "new content\n");
@@ -37,7 +32,7 @@ TEST(AtomicFile, WriteTextAtomicReplacesAndLeavesNoPartial) {
 }
 
 TEST(AtomicFile, StreamAppearsOnlyOnCommit) {
-  TempDir t;
+  TempDir t("wovenform_test_atomic");
   const std::string p = t / "b.csv";
   {
     AtomicOfstream f(p);
@@ -52,7 +47,7 @@ TEST(AtomicFile, StreamAppearsOnlyOnCommit) {
 }
 
 TEST(AtomicFile, AbandonedStreamRemovesPartialAndKeepsOldFile) {
-  TempDir t;
+  TempDir t("wovenform_test_atomic");
   const std::string p = t / "c.txt";
   std::ofstream(p) << "finished before";
   try {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,31 +10,12 @@
 #include "common/errors.hpp"
 
 using namespace wovenform::common;
+using wovenform::testing::TempDir;
+using wovenform::testing::message_of;
 namespace fs = std::filesystem;
 
-namespace {
-struct TempDir {
-  fs::path dir = fs::temp_directory_path() / "wovenform_test_csv";
-  TempDir() {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string operator/(const std::string& name) const { return (dir / name).string(); }
-};
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
-}  // namespace
-
 TEST(Csv, WritesHeaderAndTenDigitsAtomically) {
-  TempDir t;
+  TempDir t("wovenform_test_csv");
   const std::string p = t / "history.csv";
   {
     CsvWriter w(p, {"time_s", "force_N"});
@@ -49,7 +32,7 @@ TEST(Csv, WritesHeaderAndTenDigitsAtomically) {
 }
 
 TEST(Csv, UncommittedWriterLeavesNothing) {
-  TempDir t;
+  TempDir t("wovenform_test_csv");
   const std::string p = t / "x.csv";
   {
     CsvWriter w(p, {"a"});
@@ -60,7 +43,7 @@ TEST(Csv, UncommittedWriterLeavesNothing) {
 }
 
 TEST(Csv, ReadRoundTripWithQuotesAndCrlf) {
-  TempDir t;
+  TempDir t("wovenform_test_csv");
   const std::string p = t / "in.csv";
   std::ofstream(p) << "x, \"name, quoted\" ,z\r\n1,\"say \"\"hi\"\"\",3.5\r\n-2,b,4e3\r\n\r\n";
   const CsvTable tab = read_csv(p);
@@ -81,7 +64,7 @@ TEST(Csv, ReadRoundTripWithQuotesAndCrlf) {
 }
 
 TEST(Csv, ErrorsNameFileAndLine) {
-  TempDir t;
+  TempDir t("wovenform_test_csv");
   const std::string p = t / "bad.csv";
   std::ofstream(p) << "a,b\n1,2\n3\n";
   EXPECT_EQ(message_of([&] { read_csv(p); }),

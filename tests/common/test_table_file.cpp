@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,28 +12,11 @@
 #include "common/table_file.hpp"
 
 using namespace wovenform::common;
+using wovenform::testing::TempDir;
+using wovenform::testing::message_of;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-  fs::path dir = fs::temp_directory_path() / "wovenform_test_table_file";
-  TempDir() {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string operator/(const std::string& name) const { return (dir / name).string(); }
-};
-
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
 
 /// T11 = 100 e_w^2 + 10 e_w e_f-ish, increasing in own strain; 4 x 3 grid; C over 5 points.
 MaterialTables sample() {
@@ -104,7 +89,7 @@ struct RawTables {
 }  // namespace
 
 TEST(TableFile, H5RoundTripIsExact) {
-  TempDir d;
+  TempDir d("wovenform_test_table_file");
   const std::string p = d / "tables.h5";
   const MaterialTables t = sample();
   write_tables_h5(p, t);
@@ -122,7 +107,7 @@ TEST(TableFile, H5RoundTripIsExact) {
 }
 
 TEST(TableFile, RawLayoutReadsAndPolicyDefaults) {
-  TempDir d;
+  TempDir d("wovenform_test_table_file");
   const std::string p = d / "raw.h5";
   RawTables().write(p);
   const MaterialTables t = read_tables_h5(p);
@@ -134,7 +119,7 @@ TEST(TableFile, RawLayoutReadsAndPolicyDefaults) {
 }
 
 TEST(TableFile, MissingCorruptAndBrokenFilesAreInputErrors) {
-  TempDir d;
+  TempDir d("wovenform_test_table_file");
   EXPECT_NE(message_of([&] { read_tables_h5(d / "none.h5"); }).find("none.h5"), std::string::npos);
   const std::string junk = d / "junk.h5";
   std::ofstream(junk) << "this is not HDF5";
@@ -161,7 +146,7 @@ TEST(TableFile, MissingCorruptAndBrokenFilesAreInputErrors) {
 }
 
 TEST(TableFile, NonUniformDecreasingAndNanTablesAreRejected) {
-  TempDir d;
+  TempDir d("wovenform_test_table_file");
   const std::string p = d / "raw.h5";
   RawTables r;
   r.warp = {0, 0.01, 0.025};
@@ -196,7 +181,7 @@ TEST(TableFile, NonUniformDecreasingAndNanTablesAreRejected) {
 }
 
 TEST(TableFile, CsvRoundTrip) {
-  TempDir d;
+  TempDir d("wovenform_test_table_file");
   const MaterialTables t = sample();
   write_tables_csv(d.dir.string(), t);
   EXPECT_TRUE(fs::exists(d / "tension.csv"));
@@ -213,7 +198,7 @@ TEST(TableFile, CsvRoundTrip) {
 }
 
 TEST(TableFile, CsvNonUniformGridIsReported) {
-  TempDir d;
+  TempDir d("wovenform_test_table_file");
   write_tables_csv(d.dir.string(), sample());
   std::ofstream(d / "shear.csv") << "gamma_rad,shear_angle_deg,C_Nmm\n0,0,0\n0.1,5.7,1\n0.3,17,2\n";
   const std::string msg = message_of([&] { read_tables_csv(d.dir.string()); });
