@@ -110,17 +110,16 @@ Shape shape_from(const json& j, const std::string& file, const std::string& wher
   if (k == "sphere") return SphereShape{vec(j["center_mm"]), j["radius_mm"]};
   if (k == "cylinder") return CylinderShape{vec(j["point_mm"]), unit_axis(j["axis"], file, where + "/axis"), j["radius_mm"]};
   if (k == "hemisphere_punch") return HemispherePunchShape{vec(j["center_mm"]), {0, 0, 1}, j["radius_mm"]};
-  auto rect = [&](const char* rkey) {
+  auto rect = [&]() {
     const double a = 0.5 * j["width_mm"].get<double>(), b = 0.5 * j["length_mm"].get<double>();
     const double rc = j["corner_radius_mm"];
     if (rc > std::min(a, b))
       throw InputError(file, where + "/corner_radius_mm", to_string_g(rc), "at most half the smaller side (" + to_string_g(std::min(a, b)) + ")");
-    (void)rkey;
     return RoundedRect{a, b, rc};
   };
-  if (k == "rounded_box_punch") return RoundedBoxPunchShape{vec(j["bottom_mm"]), rect("w"), j["profile_radius_mm"], 1};
+  if (k == "rounded_box_punch") return RoundedBoxPunchShape{vec(j["bottom_mm"]), rect(), j["profile_radius_mm"], 1};
   if (k == "die_opening")
-    return DieOpeningShape{vec(j["face_mm"]), rect("w"), j["fillet_radius_mm"], j["facing"] == "up" ? 1 : -1};
+    return DieOpeningShape{vec(j["face_mm"]), rect(), j["fillet_radius_mm"], j["facing"] == "up" ? 1 : -1};
   const std::string path = (fs::path(file).parent_path() / j["file"].get<std::string>()).string();
   const double r = j["search_radius_mm"];
   if (path.size() > 4 && path.substr(path.size() - 4) == ".msh") return read_msh_triangles(path, r);

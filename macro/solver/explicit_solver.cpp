@@ -329,7 +329,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   double t_elem = 0, t_contact = 0;
   const double alpha = settings_.damping_per_s;
 
-  auto emit = [&](bool store_done) {
+  auto emit = [&]() {
     OutputState o;
     o.index = out_index;
     o.step = step;
@@ -354,7 +354,6 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     o.damping_dissipation_mJ = W_damp;
     const double scale = std::max({energy_scale, std::abs(W_ext), W_int + KE, 1e-30});
     o.energy_balance_rel_error = std::abs(W_int + KE + W_damp - W_ext) / scale;
-    (void)store_done;
     observer.on_output(o);
     ++out_index;
   };
@@ -374,7 +373,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   };
 
   compute_forces(true);
-  emit(false);
+  emit();
   double next_out = T / settings_.output_count;
   double work_scale = 0;    // largest |work in| so far, for blow-up detection
   while (t < T * (1 - 1e-12)) {
@@ -512,7 +511,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     energy_scale = std::max({energy_scale, std::abs(W_ext), W_int + KE});
     if (step % 10 == 0) trace.push_back({t, W_int, KE, std::abs(W_int + KE + W_damp - W_ext)});
     if (output_now) {
-      emit(true);
+      emit();
       next_out = T * (out_index) / settings_.output_count;
     }
   }
