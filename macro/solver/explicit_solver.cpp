@@ -283,9 +283,9 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   const auto t_start = Clock::now();
   if (settings_.threads > 0) omp_set_num_threads(settings_.threads);
   RunSummary sum;
-  sum.threads = omp_get_max_threads();
+  sum.threads = parallel_ ? omp_get_max_threads() : 1;
   const auto& mat = model_.material;
-  const std::size_t nn = x_.size(), ne = element_count();
+  const std::size_t nn = x_.size();
   for (const auto& t : model_.tools) sum.drive_names.push_back(t.name);
   for (const auto& c : model_.clamps) sum.drive_names.push_back(c.name);
 
