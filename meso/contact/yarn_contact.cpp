@@ -139,7 +139,7 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
     : settings_(s), X_(mesh.nodes), Lx_(mesh.cell_x_mm), Ly_(mesh.cell_y_mm),
       num_nodes_(static_cast<int>(mesh.nodes.size())) {
   if (!(s.penalty_N_mm3 > 0) || !(s.friction >= 0) || !(s.ramp_mm >= 0) ||
-      !(s.tangential_ratio > 0))
+      !(s.tangential_ratio > 0) || !(s.start_gap_fraction >= 0 && s.start_gap_fraction <= 1))
     throw common::InputError("contact", "settings",
                              "penalty " + std::to_string(s.penalty_N_mm3) + ", friction " +
                                  std::to_string(s.friction),
@@ -228,7 +228,52 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
     groups_.push_back(std::move(g));
   }
   report_.candidates = static_cast<int>(candidates_.size());
+  if (offset_.empty()) {  // first search: the reference state
+    offset_.assign(slaves_.size(), 0.0);
+    if (settings_.stress_free_start) {
+      const double g_start = settings_.start_gap_fraction * settings_.ramp_mm;
+      for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
+        double g;
+        Eigen::Vector2d xi;
+        Eigen::Vector3d nrm;
+        if (closest(s, u, cx, cy, g, xi, nrm) >= 0 && g < g_start) {
+          offset_[s] = g_start - g;
+          ++report_.adjusted;
+          report_.max_offset_mm = std::max(report_.max_offset_mm, offset_[s]);
+        }
+      }
+    }
+  }
   return true;
+}
+
+int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
+                         const Eigen::Vector3d& cy, double& best_gap, Eigen::Vector2d& best_xi,
+                         Eigen::Vector3d& best_n) const {
+  const int ns = slaves_[s].node;
+  const Eigen::Vector3d p = X_[ns] + u.segment<3>(3 * ns);
+  const double off = offset_.empty() ? 0.0 : offset_[s];
+  int best = -1;
+  double best_dist = 1e300;
+  for (int c = first_[s]; c < first_[s + 1]; ++c) {
+    const Candidate& cd = candidates_[c];
+    std::array<Eigen::Vector3d, 4> xm;
+    const Eigen::Vector3d shift = cd.sx * cx + cd.sy * cy;
+    for (int k = 0; k < 4; ++k) {
+      const int n = faces_[cd.face].nodes[k];
+      xm[k] = X_[n] + u.segment<3>(3 * n) + shift;
+    }
+    double g;
+    Eigen::Vector2d xi;
+    Eigen::Vector3d nrm;
+    if (!project(xm, p, g, xi, nrm)) continue;
+    const double ge = g + off;
+    if (ge >= settings_.ramp_mm + settings_.search_margin_mm || ge < -settings_.max_depth_mm)
+      continue;
+    const double dist = std::abs(ge);
+    if (dist < best_dist) best = c, best_dist = dist, best_gap = g, best_xi = xi, best_n = nrm;
+  }
+  return best;
 }
 
 double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
@@ -244,29 +289,13 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     const PointState& old = state_[s];
     st = PointState{};
     const int ns = slaves_[s].node;
-    const Eigen::Vector3d p = X_[ns] + u1.segment<3>(3 * ns);
-    // Closest candidate face whose projection falls inside.
-    int best = -1;
-    double best_gap = 0, best_dist = 1e300;
-    Eigen::Vector2d best_xi = Eigen::Vector2d::Zero();
-    Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
-    for (int c = first_[s]; c < first_[s + 1]; ++c) {
-      const Candidate& cd = candidates_[c];
-      std::array<Eigen::Vector3d, 4> xm;
-      const Eigen::Vector3d shift = cd.sx * cx1 + cd.sy * cy1;
-      for (int k = 0; k < 4; ++k) {
-        const int n = faces_[cd.face].nodes[k];
-        xm[k] = X_[n] + u1.segment<3>(3 * n) + shift;
-      }
-      double g;
-      Eigen::Vector2d xi;
-      Eigen::Vector3d nrm;
-      if (!project(xm, p, g, xi, nrm)) continue;
-      if (g >= delta + settings_.search_margin_mm || g < -settings_.max_depth_mm) continue;
-      const double dist = std::abs(g);
-      if (dist < best_dist) best = c, best_dist = dist, best_gap = g, best_xi = xi, best_n = nrm;
-    }
-    if (best < 0 || best_gap >= delta) continue;
+    double best_gap = 0;
+    Eigen::Vector2d best_xi;
+    Eigen::Vector3d best_n;
+    const int best = closest(s, u1, cx1, cy1, best_gap, best_xi, best_n);
+    if (best < 0) continue;
+    best_gap += offset_[s];
+    if (best_gap >= delta) continue;
     const Candidate& cd = candidates_[best];
     const Eigen::Vector4d N = shape(best_xi);
     // Generalized dofs of the pair and J = dr/dx, r = x_s - sum N_a x_a - shift.
@@ -343,6 +372,8 @@ void YarnContact::commit() {
   ContactReport r;
   r.candidates = static_cast<int>(candidates_.size());
   r.dissipation_mJ = report_.dissipation_mJ;
+  r.adjusted = report_.adjusted;
+  r.max_offset_mm = report_.max_offset_mm;
   for (size_t s = 0; s < trial_.size(); ++s) {
     const PointState& st = trial_[s];
     if (!st.active) continue;

@@ -27,13 +27,22 @@ struct ContactSettings {
   bool periodic = true;         ///< search the in-plane periodic images of the master faces
   bool two_pass = true;         ///< false: only yarns of higher index are slaves (one pass)
   double max_depth_mm = -1;     ///< deeper "penetrations" are ignored (wrong side); < 0: 2 margins
+  /// Stress-free start (as an initial-interference adjustment): a slave that is engaged in the
+  /// reference state (gap g0 < start_gap_fraction * ramp, or penetrating when there is no ramp)
+  /// gets a constant gap offset so that it starts at g = start_gap_fraction * ramp: the
+  /// crossovers keep a contact stiffness k (1 - fraction) at rest (no free yarns) but carry
+  /// only the force k ramp (1 - fraction)^2 / 2 instead of the pre-load of the meshed gap.
+  bool stress_free_start = false;
+  double start_gap_fraction = 0.95;
 };
 
 /// Diagnostics at the converged state.
 struct ContactReport {
   int candidates = 0;            ///< (slave, face, image) candidates
   int active = 0, sticking = 0, slipping = 0;
-  double max_penetration_mm = 0;  ///< max(-g) over active slave nodes (>= 0)
+  int adjusted = 0;               ///< slaves with a stress-free-start gap offset
+  double max_offset_mm = 0;       ///< largest such offset [mm]
+  double max_penetration_mm = 0;  ///< max(-g) over active slave nodes, g with its offset (>= 0)
   double normal_force_N = 0;      ///< sum of the normal forces p
   double tangential_force_N = 0;  ///< sum of |t|
   double stored_energy_mJ = 0;    ///< penalty energy (normal + tangential spring)
@@ -74,6 +83,11 @@ class YarnContact : public ExtraForm {
   struct Candidate {
     int slave, face, sx, sy;
   };
+  /// Closest candidate face of slave s at (u, shift vectors cx, cy) whose projection falls
+  /// inside and whose gap is within the window; -1 if none.
+  int closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
+              const Eigen::Vector3d& cy, double& gap, Eigen::Vector2d& xi,
+              Eigen::Vector3d& normal) const;
   struct PointState {
     Eigen::Vector3d t = Eigen::Vector3d::Zero();  ///< tangential force on the slave [N]
     Eigen::Vector3d F = Eigen::Vector3d::Zero();  ///< total contact force on the slave [N]
@@ -91,6 +105,7 @@ class YarnContact : public ExtraForm {
   std::vector<int> first_;                         ///< candidates of slave s: [first_[s], first_[s+1])
   std::vector<std::vector<int>> groups_;
   std::vector<PointState> state_, trial_;
+  std::vector<double> offset_;                     ///< gap offset per slave [mm] (stress-free start)
   ContactReport report_;
 };
 

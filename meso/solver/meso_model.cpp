@@ -66,6 +66,7 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
   trial_sigma_ = sigma_;
   trial_work_.assign(ne, 0.0);
   trial_hg_e_.assign(ne, 0.0);
+  for (int d = 0; d < 6; ++d) driver_terms_.push_back({DofTerm{dofs_.driver(d % 3, d / 3), 1.0}});
   build_pattern();
 }
 
@@ -197,11 +198,10 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
   a.residual = fint - load_factor * f_ext_;
 }
 
-std::vector<DofTerm> MesoModel::generalized_terms(int g) const {
+const std::vector<DofTerm>& MesoModel::generalized_terms(int g) const {
   const int nn = dofs_.num_nodes();
   if (g < 3 * nn) return dofs_.terms(g / 3, g % 3);
-  const int d = g - 3 * nn;
-  return {DofTerm{dofs_.driver(d % 3, d / 3), 1.0}};
+  return driver_terms_[g - 3 * nn];
 }
 
 DriverH MesoModel::drivers(const Eigen::VectorXd& q) const {

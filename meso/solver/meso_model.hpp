@@ -97,7 +97,9 @@ class MesoModel {
   std::vector<double> trial_work_, trial_hg_e_;
   double internal_energy_ = 0, hourglass_energy_ = 0, trial_hg_ = 0, work_elastic_ = 0;
   std::vector<std::shared_ptr<ExtraForm>> forms_;
-  std::vector<DofTerm> generalized_terms(int g) const;
+  /// Reduced terms of a generalized dof (node dof or driver), without allocation.
+  const std::vector<DofTerm>& generalized_terms(int g) const;
+  std::vector<std::vector<DofTerm>> driver_terms_;  // the 6 drivers, one term each
   int pattern_version_ = 0;
   double form_energy_ = 0, trial_form_energy_ = 0;
 };

@@ -155,6 +155,9 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.contact.friction = c.at("friction");
   s.contact.penalty_N_mm3 = c.at("penalty_N_mm3");
   s.contact.ramp_mm = c.at("ramp_gaps").get<double>() * w.value("gap_mm", 0.01);
+  // The meshed gap (and the small penetrations the faceting leaves) would otherwise pre-load
+  // the crossovers at rest (about 25 MPa for a ramp of 2 gaps at the default penalty).
+  s.contact.stress_free_start = true;
   const auto& v = w.at("virtual_tests");
   s.k_values.clear();
   for (const auto& k : v.at("k_values"))
