@@ -1,4 +1,5 @@
 #include "pipelines/drape_output.hpp"
+#include "pipelines/compare/report.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -307,7 +308,7 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
   fs::create_directories(out_dir);
   for (const char* f :
        {"summary.json", "elements.csv", "result.xdmf", "result.h5", "shear_angle.png",
-        "locking_exceedance.png", "drape_vs_form.json", "drape_vs_form.png"})
+        "locking_exceedance.png", "drape_vs_form.json", "drape_vs_form.png", "report.html"})
     fs::remove(fs::path(out_dir) / f);
   const std::size_t nc = net.quads.size();
   std::vector<double> gdeg(nc), over(nc), e11(nc), e22(nc);
@@ -438,7 +439,23 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
                       {"form (resampled)", "shear (deg)", &c.form_deg, lo, hi},
                       {"form - drape", "diff (deg)", &diff, -dmax, dmax}});
     s["compare_form"] = cj;
-    s["files"].insert(s["files"].end(), {"drape_vs_form.json", "drape_vs_form.png"});
+    // the comparison as a report a user opens in a browser, beside the pictures it shows
+    using compare::fmt;
+    const std::string table = compare::html_table(
+        {"drape cells", "matched", "matched by", "RMS form - drape (deg)", "max |form - drape| (deg)",
+         "mean form - drape (deg)", "max |drape| (deg)", "max |form| (deg)", "mean position gap (mm)"},
+        {{std::to_string(nc), std::to_string(c.matched), c.matched_by, fmt(c.rms_diff_deg), fmt(c.max_abs_diff_deg),
+          fmt(c.mean_diff_deg), fmt(c.max_abs_drape_deg), fmt(c.max_abs_form_deg), fmt(c.mean_gap_mm)}});
+    compare::write_report_html(
+        out_dir + "/report.html", scene.kind + ": kinematic drape beside the finite-element result",
+        "<p>Drape: fishnet on the tool <code>" + dj.value("tool", std::string("punch")) +
+            "</code> (inextensible yarns, free rotation at the crossovers). Form: <code>" + compare_form_dir +
+            "</code>, each drape cell compared with the nearest form element (" + c.matched_by + ").</p>",
+        {{"Shear angle maps and their difference",
+          table + "<p><img src=\"drape_vs_form.png\" style=\"max-width:100%\" alt=\"drape, form and form - drape\"></p>"},
+         {"Locking-angle exceedance of the drape",
+          "<p><img src=\"locking_exceedance.png\" style=\"max-width:60%\" alt=\"locking exceedance\"></p>"}});
+    s["files"].insert(s["files"].end(), {"drape_vs_form.json", "drape_vs_form.png", "report.html"});
   }
   s["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   common::write_text_atomic(out_dir + "/summary.json", s.dump(2) + "\n");

@@ -122,6 +122,12 @@ TEST(DrapeCommand, HemisphereSymmetricMaxOnDiagonalsAndFormComparison) {
   EXPECT_EQ(c["matched_cells"], c["drape_cells"]);
   EXPECT_LT(c["max_abs_diff_deg"].get<double>(), 1e-6);
   EXPECT_TRUE(fs::exists(d / "out2/drape_vs_form.png"));
+  // and as a report: the table holds the measured differences
+  std::ifstream report(d / "out2/report.html");
+  ASSERT_TRUE(report.good());
+  const std::string html((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("Shear angle maps and their difference"), std::string::npos);
+  EXPECT_NE(html.find("drape_vs_form.png"), std::string::npos);
 }
 
 TEST(DrapeCommand, BadInputExitsTwo) {
