@@ -155,10 +155,7 @@ json FormWriter::finish(const macro::RunSummary& run) {
   std::size_t wr_count = 0;
   std::vector<double> gdeg(elem_.size());
   for (std::size_t i = 0; i < elem_.size(); ++i) {
-    const double a = i < mesh.quads.size()
-                         ? macro::norm(macro::cross(mesh.x0[mesh.quads[i][2]] - mesh.x0[mesh.quads[i][0]], mesh.x0[mesh.quads[i][3]] - mesh.x0[mesh.quads[i][1]])) / 2
-                         : macro::norm(macro::cross(mesh.x0[mesh.tris[i - mesh.quads.size()][1]] - mesh.x0[mesh.tris[i - mesh.quads.size()][0]],
-                                                    mesh.x0[mesh.tris[i - mesh.quads.size()][2]] - mesh.x0[mesh.tris[i - mesh.quads.size()][0]])) / 2;
+    const double a = solver_.element_area0(i);
     area += a;
     gdeg[i] = elem_[i].gamma * deg;
     max_g = std::max(max_g, std::abs(gdeg[i]));

@@ -75,6 +75,10 @@ class ExplicitSolver {
   /// Critical step [s] of the current state and the element that controls it.
   double critical_step(int* element) const;
   const std::vector<double>& nodal_mass() const { return mass_; }
+  /// Reference area [mm^2] of element e (quads first, then triangles).
+  double element_area0(std::size_t e) const {
+    return e < qref_.size() ? qref_[e].area0 : tref_[e - qref_.size()].area0;
+  }
 
  private:
   template <class Tension, class Shear>

@@ -100,14 +100,21 @@ void normal_law(double k, double delta, double g, double& p, double& dp, double&
 
 bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                           double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal) {
-  xi.setZero();
-  for (int it = 0; it < 8; ++it) {
-    const double a = xi[0], b = xi[1];
-    const Eigen::Vector4d N = shape(xi);
+  // point and tangents of the bilinear face at xi
+  Eigen::Vector3d xm, ta, tb;
+  auto surface_at = [&](const Eigen::Vector2d& q) {
+    const double a = q[0], b = q[1];
+    const Eigen::Vector4d N = shape(q);
     const Eigen::Vector4d Na(-0.25 * (1 - b), 0.25 * (1 - b), 0.25 * (1 + b), -0.25 * (1 + b));
     const Eigen::Vector4d Nb(-0.25 * (1 - a), -0.25 * (1 + a), 0.25 * (1 + a), 0.25 * (1 - a));
-    Eigen::Vector3d xm = Eigen::Vector3d::Zero(), ta = xm, tb = xm;
+    xm.setZero();
+    ta.setZero();
+    tb.setZero();
     for (int k = 0; k < 4; ++k) xm += N[k] * x[k], ta += Na[k] * x[k], tb += Nb[k] * x[k];
+  };
+  xi.setZero();
+  for (int it = 0; it < 8; ++it) {
+    surface_at(xi);
     const Eigen::Vector3d d = p - xm;
     Eigen::Matrix2d A;
     A << ta.dot(ta), ta.dot(tb), ta.dot(tb), tb.dot(tb);
@@ -118,12 +125,7 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
     xi = xi.cwiseMax(-3.0).cwiseMin(3.0);
     if (step.norm() < 1e-12) break;
   }
-  const double a = xi[0], b = xi[1];
-  const Eigen::Vector4d N = shape(xi);
-  const Eigen::Vector4d Na(-0.25 * (1 - b), 0.25 * (1 - b), 0.25 * (1 + b), -0.25 * (1 + b));
-  const Eigen::Vector4d Nb(-0.25 * (1 - a), -0.25 * (1 + a), 0.25 * (1 + a), 0.25 * (1 - a));
-  Eigen::Vector3d xm = Eigen::Vector3d::Zero(), ta = xm, tb = xm;
-  for (int k = 0; k < 4; ++k) xm += N[k] * x[k], ta += Na[k] * x[k], tb += Nb[k] * x[k];
+  surface_at(xi);
   normal = ta.cross(tb);
   const double nn = normal.norm();
   if (!(nn > 0)) return false;
