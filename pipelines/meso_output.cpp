@@ -86,9 +86,13 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   auto progress = [&](const std::string& name, const wm::IncrementReport& r) {
     if (o.quiet) return;
     std::lock_guard<std::mutex> lock(io);
-    std::printf("  %-14s increment %3d  load %.3f  %2d iterations  %6.1f s%s\n", name.c_str(),
-                r.increment, r.load_factor, r.iterations, r.wall_s,
-                r.converged ? "" : "  (not converged: cut back)");
+    if (r.iterations > 0 || !r.converged)  // Newton
+      std::printf("  %-14s increment %3d  load %.3f  %2d iterations  %6.1f s%s\n", name.c_str(),
+                  r.increment, r.load_factor, r.iterations, r.wall_s,
+                  r.converged ? "" : "  (not converged: cut back)");
+    else  // explicit: a recorded state of the ramp
+      std::printf("  %-14s state %3d  load %.3f  %6.1f s\n", name.c_str(), r.increment,
+                  r.load_factor, r.wall_s);
     std::fflush(stdout);
   };
   const auto cases = wm::run_virtual_tests(cell.mesh, spec, o.threads, progress);
@@ -102,10 +106,15 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   summary["dof"] = cases.empty() ? 0 : cases[0].dof;
   summary["mesh_time_s"] = mesh_s;
   summary["threads"] = o.threads;
-  summary["shear_method"] =
-      "implicit Newton (UMFPACK on the exact element tangent + contact tangent), contact pairs "
-      "re-searched after every converged increment (contact continuation), cut-back on failure; "
-      "no explicit run";
+  summary["method"] =
+      spec.method == wm::VirtualTestMethod::newton
+          ? "implicit Newton (UMFPACK on the exact element tangent + contact tangent), contact "
+            "pairs re-searched after every converged increment (contact continuation), cut-back "
+            "on failure"
+          : "explicit quasi-static (central differences, fictitious mass from the Gershgorin "
+            "bound at step = 0.8 of stable, smooth ramp, Underwood damping of the fluctuation "
+            "velocity, contact pairs re-searched every few steps, a hold at the end load); the "
+            "same route for the biaxial rays and the shear test past locking";
   summary["load_cases"] = nlohmann::json::array();
   std::vector<std::string> failed;
   int increments = 0, iterations = 0;

@@ -169,7 +169,7 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
   for (int n = 0; n < static_cast<int>(area.size()); ++n)
     if (area[n] > 0) slaves_.push_back({n, yarn_of[n], area[n]});
   if (settings_.search_margin_mm < 0) settings_.search_margin_mm = edge_sum / std::max(edges, 1);
-  if (settings_.max_depth_mm < 0) settings_.max_depth_mm = 2 * settings_.search_margin_mm;
+  if (settings_.max_depth_mm < 0) settings_.max_depth_mm = 0.25 * settings_.search_margin_mm;
   state_.assign(slaves_.size(), {});
   trial_ = state_;
 }
@@ -265,6 +265,25 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
       const int n = faces_[cd.face].nodes[k];
       xm[k] = X_[n] + u.segment<3>(3 * n) + shift;
     }
+    // Cheap rejection before the bilinear projection: the plane through the centroid with the
+    // normal of the diagonals gives the gap within the face's warp w, and a projection inside the
+    // face lies within the circumradius r (plus the 2 % edge tolerance) of the centroid.
+    const Eigen::Vector3d ctr = 0.25 * (xm[0] + xm[1] + xm[2] + xm[3]);
+    Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);
+    const double ndn = nd.norm();
+    if (ndn > 0) {
+      nd /= ndn;
+      double r2 = 0, w = 0;
+      for (int k = 0; k < 4; ++k)
+        r2 = std::max(r2, (xm[k] - ctr).squaredNorm()), w = std::max(w, std::abs(nd.dot(xm[k] - ctr)));
+      const Eigen::Vector3d d = p - ctr;
+      const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
+      if (g_est - slack >= settings_.ramp_mm + settings_.search_margin_mm ||
+          g_est + slack < -settings_.max_depth_mm)
+        continue;
+      const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
+      if (inplane2 > 1.21 * r2 + slack * slack) continue;
+    }
     double g;
     Eigen::Vector2d xi;
     Eigen::Vector3d nrm;
@@ -272,8 +291,11 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
     const double ge = g + off;
     if (ge >= settings_.ramp_mm + settings_.search_margin_mm || ge < -settings_.max_depth_mm)
       continue;
-    const double dist = std::abs(ge);
-    if (dist < best_dist) best = c, best_dist = dist, best_gap = g, best_xi = xi, best_n = nrm;
+    // The most engaged face wins: the contact potential is then max over the faces, continuous
+    // when the choice switches (the closest |gap| rule made it jump between an engaged face and
+    // a free one: energy out of nothing in the explicit route). Wrong-side faces of a thin yarn
+    // are kept out by the depth window.
+    if (ge < best_dist) best = c, best_dist = ge, best_gap = g, best_xi = xi, best_n = nrm;
   }
   return best;
 }
@@ -368,6 +390,22 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     }
   }
   return energy;
+}
+
+void YarnContact::add_row_bound(Eigen::VectorXd& rows) const {
+  // |dF/dr| <= (1 + k_t / k_n) sqrt(3) k_n per component row; r = x_s - sum N_a x_a with
+  // sum N_a = 1 gives at most 2 |dF/dr| on the slave row and on each master row.
+  const double c = 2 * std::sqrt(3.0) * (1 + settings_.tangential_ratio);
+  std::vector<int> seen;
+  for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
+    const double k = c * settings_.penalty_N_mm3 * slaves_[s].area;
+    seen.assign(1, slaves_[s].node);
+    for (int q = first_[s]; q < first_[s + 1]; ++q)
+      for (int n : faces_[candidates_[q].face].nodes) seen.push_back(n);
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+    for (int n : seen) rows.segment<3>(3 * n).array() += k;
+  }
 }
 
 void YarnContact::commit() {

@@ -26,7 +26,9 @@ struct ContactSettings {
   double search_margin_mm = -1;   ///< candidate distance; < 0: the mean surface edge length
   bool periodic = true;         ///< search the in-plane periodic images of the master faces
   bool two_pass = true;         ///< false: only yarns of higher index are slaves (one pass)
-  double max_depth_mm = -1;     ///< deeper "penetrations" are ignored (wrong side); < 0: 2 margins
+  /// Deeper "penetrations" are ignored (the far side of a thin yarn); < 0: a quarter of the
+  /// search margin. Keep it well below the thinnest yarn section that matters.
+  double max_depth_mm = -1;
   /// Stress-free start (as an initial-interference adjustment): a slave that is engaged in the
   /// reference state (gap g0 < start_gap_fraction * ramp, or penetrating when there is no ramp)
   /// gets a constant gap offset so that it starts at g = start_gap_fraction * ramp: the
@@ -61,6 +63,10 @@ class YarnContact : public ExtraForm {
                   std::vector<Eigen::Triplet<double>>& K) override;
   void commit() override;
 
+  /// Adds a Gershgorin bound of the contact stiffness (normal penalty and stick spring) to the
+  /// per node dof row sums `rows` (flat, 3 per node) for the current candidates [N/mm].
+  void add_row_bound(Eigen::VectorXd& rows) const override;
+
   /// At the converged state (after commit).
   const ContactReport& report() const { return report_; }
   const ContactSettings& settings() const { return settings_; }
@@ -83,8 +89,8 @@ class YarnContact : public ExtraForm {
   struct Candidate {
     int slave, face, sx, sy;
   };
-  /// Closest candidate face of slave s at (u, shift vectors cx, cy) whose projection falls
-  /// inside and whose gap is within the window; -1 if none.
+  /// Most engaged candidate face (smallest gap with the offset) of slave s at (u, shift vectors
+  /// cx, cy) whose projection falls inside and whose gap is within the window; -1 if none.
   int closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
               const Eigen::Vector3d& cy, double& gap, Eigen::Vector2d& xi,
               Eigen::Vector3d& normal) const;

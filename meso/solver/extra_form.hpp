@@ -31,6 +31,9 @@ class ExtraForm {
                           std::vector<Eigen::Triplet<double>>& K) = 0;
   /// Accepts the last trial evaluation as converged (history such as friction tractions).
   virtual void commit() = 0;
+  /// Adds a Gershgorin bound of the form's stiffness to per node dof row sums (flat, 3 per
+  /// node) [N/mm], for the stable step of an explicit solver.
+  virtual void add_row_bound(Eigen::VectorXd& rows) const = 0;
 };
 
 }  // namespace wovenform::meso

@@ -73,6 +73,14 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
 void MesoModel::build_pattern() {
   const int ne = static_cast<int>(mesh_.hexes.size());
   terms_.assign(ne, {});
+  for (int e = 0; e < ne; ++e) {
+    auto& t = terms_[e];
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i)
+        for (const DofTerm& d : dofs_.terms(mesh_.hexes[e][a], i))
+          t.push_back({3 * a + i, d.reduced, d.coef});
+  }
+  if (!tangent_needed_) return;
   std::vector<Eigen::Triplet<double>> trip;
   for (const auto& form : forms_)
     for (const auto& group : form->couplings()) {
@@ -83,17 +91,11 @@ void MesoModel::build_pattern() {
       for (int r : red)
         for (int c : red) trip.emplace_back(r, c, 0.0);
     }
-  for (int e = 0; e < ne; ++e) {
-    auto& t = terms_[e];
-    for (int a = 0; a < 8; ++a)
-      for (int i = 0; i < 3; ++i)
-        for (const DofTerm& d : dofs_.terms(mesh_.hexes[e][a], i))
-          t.push_back({3 * a + i, d.reduced, d.coef});
-    for (const Term& r : t)
-      for (const Term& c : t)
+  for (int e = 0; e < ne; ++e)
+    for (const Term& r : terms_[e])
+      for (const Term& c : terms_[e])
         if (active_[r.reduced] >= 0 && active_[c.reduced] >= 0)
           trip.emplace_back(active_[r.reduced], active_[c.reduced], 0.0);
-  }
   pattern_.resize(num_active_, num_active_);
   pattern_.setFromTriplets(trip.begin(), trip.end());
   pattern_.makeCompressed();
@@ -220,21 +222,53 @@ void MesoModel::add_form(std::shared_ptr<ExtraForm> form) {
   form_energy_ = trial_form_energy_;
 }
 
-void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual) {
+void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual,
+                       bool update_forms) {
   q_ = q1;
   reactions_ = residual;
-  state_ = trial_;
-  sigma_ = trial_sigma_;
+  // evaluate() rewrites every element's trial entry: swapping is enough (no copy per step).
+  std::swap(state_, trial_);
+  std::swap(sigma_, trial_sigma_);
   for (double w : trial_work_) work_elastic_ += w;
   hourglass_energy_ = trial_hg_;
   internal_energy_ = work_elastic_ + hourglass_energy_;
   form_energy_ = trial_form_energy_;
+  for (const auto& form : forms_) form->commit();
+  if (update_forms) this->update_forms();
+}
+
+void MesoModel::update_forms() {
+  if (forms_.empty()) return;
+  const Eigen::VectorXd u = displacements();
+  const DriverH H = drivers(q_);
   bool changed = false;
-  for (const auto& form : forms_) {
-    form->commit();
-    changed = form->update(displacements(), drivers(q_)) || changed;
+  for (const auto& form : forms_) changed = form->update(u, H) || changed;
+  if (changed && tangent_needed_) build_pattern();
+}
+
+void MesoModel::set_tangent_needed(bool needed) {
+  const bool rebuild = needed && !tangent_needed_;
+  tangent_needed_ = needed;
+  if (rebuild) build_pattern();
+}
+
+Eigen::VectorXd MesoModel::stiffness_row_bound() const {
+  const Eigen::VectorXd u = displacements();
+  Eigen::VectorXd rows = Eigen::VectorXd::Zero(u.size());
+  Hex8Result res;
+  const int ne = static_cast<int>(mesh_.hexes.size());
+  for (int e = 0; e < ne; ++e) {
+    Nodes8 ue;
+    for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
+    const YarnParams& mat =
+        materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+    hex8_evaluate(refs_[e], settings_, mat, ue, ue, state_[e].data(), true, res);
+    for (int a = 0; a < 8; ++a)
+      for (int i = 0; i < 3; ++i)
+        rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();
   }
-  if (changed) build_pattern();
+  for (const auto& form : forms_) form->add_row_bound(rows);
+  return rows;
 }
 
 }  // namespace wovenform::meso

@@ -52,7 +52,17 @@ class MesoModel {
                 const Eigen::VectorXd* dq_p = nullptr);
   /// Accepts the last evaluated trial state as converged at q1, with its residual T^T(f_int -
   /// f_ext) over all reduced dofs (the reactions at the prescribed ones).
-  void commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual);
+  /// update_forms = false keeps the forms' couplings (contact pairs) until update_forms().
+  void commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual,
+              bool update_forms = true);
+  /// Re-searches the forms' couplings from the converged state (large sliding).
+  void update_forms();
+  /// An explicit solver never assembles a tangent: without the pattern, a change of the
+  /// couplings costs nothing (default: needed).
+  void set_tangent_needed(bool needed);
+  /// Gershgorin bound of the tangent at the converged state: per node dof (flat, 3 per node)
+  /// sum_e sum_j |K^e_ij| plus the forms' bounds [N/mm]. For explicit stability (mass scaling).
+  Eigen::VectorXd stiffness_row_bound() const;
   /// Residual over all reduced dofs at the converged state: reactions at prescribed dofs [N].
   const Eigen::VectorXd& reactions() const { return reactions_; }
 
@@ -101,6 +111,7 @@ class MesoModel {
   const std::vector<DofTerm>& generalized_terms(int g) const;
   std::vector<std::vector<DofTerm>> driver_terms_;  // the 6 drivers, one term each
   int pattern_version_ = 0;
+  bool tangent_needed_ = true;
   double form_energy_ = 0, trial_form_energy_ = 0;
 };
 

@@ -50,24 +50,12 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
   }
   res.dof = model->dofs().num_reduced();
   record(res, MacroH::Zero(), MacroH::Zero());
-  NewtonOptions opt = spec.newton;
-  opt.increments = increments;
-  opt.solver = LinearSolverKind::umfpack;  // friction: unsymmetric tangent
   MacroH R_old = MacroH::Zero(), H_old = MacroH::Zero();
-  auto on_increment = [&](const IncrementReport& r) {
-    res.newton_iterations += r.iterations;
-    res.assembly_s += r.assembly_s;
-    res.factorization_s += r.factorization_s;
-    res.solve_s += r.solve_s;
-    res.linear_solver = r.linear_solver;
-    if (progress) progress(name, r);
-    if (!r.converged) {
-      ++res.cutbacks;
-      return;
-    }
+  // The state of a converged increment (Newton) or a recorded step (explicit).
+  auto take_state = [&](double load_factor) {
     ++res.increments;
-    res.reached = r.load_factor;
-    const MacroH R = driver_reactions(*model), h = H(r.load_factor);
+    res.reached = load_factor;
+    const MacroH R = driver_reactions(*model), h = H(load_factor);
     res.driver_work_mJ += 0.5 * (R + R_old).cwiseProduct(h - H_old).sum();
     R_old = R, H_old = h;
     const ContactReport& c = contact->report();
@@ -81,7 +69,59 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
     record(res, R, h);
   };
   try {
-    solve_newton(*model, macro_path(H), opt, on_increment);
+    if (spec.method == VirtualTestMethod::newton) {
+      res.method = "newton";
+      NewtonOptions opt = spec.newton;
+      opt.increments = increments;
+      opt.solver = LinearSolverKind::umfpack;  // friction: unsymmetric tangent
+      solve_newton(*model, macro_path(H), opt, [&](const IncrementReport& r) {
+        res.newton_iterations += r.iterations;
+        res.assembly_s += r.assembly_s;
+        res.factorization_s += r.factorization_s;
+        res.solve_s += r.solve_s;
+        res.linear_solver = r.linear_solver;
+        if (progress) progress(name, r);
+        if (!r.converged) {
+          ++res.cutbacks;
+          return;
+        }
+        take_state(r.load_factor);
+      });
+    } else {
+      res.method = "explicit_quasistatic";
+      QuasiStaticOptions opt = name == "shear" ? spec.explicit_shear : spec.explicit_biaxial;
+      opt.records = increments;
+      opt.yarn_net_predictor = true;
+      const auto t_case = std::chrono::steady_clock::now();
+      const QuasiStaticReport rep =
+          solve_quasistatic(*model, macro_path(H), opt, [&](const QuasiStaticRecord& r) {
+            if (r.hold) {  // the held end state replaces the end of the ramp
+              for (auto* v : {&res.eps11, &res.eps22, &res.t11_N, &res.t22_N, &res.gamma_rad,
+                              &res.couple_Nmm})
+                if (!v->empty()) v->pop_back();
+              --res.increments;
+            }
+            res.explicit_steps = r.step;
+            res.damping_work_mJ = r.damping_work;
+            res.kinetic_mJ = r.kinetic;
+            take_state(r.load_factor);
+            res.driver_work_mJ = r.driver_work;  // per step, more accurate than per record
+            if (progress) {
+              IncrementReport ir;
+              ir.increment = res.increments;
+              ir.load_factor = r.load_factor;
+              ir.converged = true;
+              ir.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_case)
+                              .count();
+              progress(name, ir);
+            }
+          });
+      res.kinetic_to_internal_max = rep.kinetic_to_internal_max;
+      res.hold_change = rep.hold_change;
+      res.explicit_steps = rep.steps;
+      res.assembly_s = rep.element_s;
+      res.contact_search_s = rep.contact_search_s;
+    }
     res.ok = true;
   } catch (const NoConvergence& e) {
     res.diagnosis = e.what();
@@ -104,6 +144,7 @@ nlohmann::json LoadCaseResult::to_json() const {
   j["status"] = ok ? "ok" : "failed";
   if (!ok) j["diagnosis"] = diagnosis;
   if (name != "shear") j["k"] = std::isinf(k) ? nlohmann::json("inf") : nlohmann::json(k);
+  j["method"] = method;
   j["dof"] = dof;
   j["increments"] = increments;
   j["failed_attempts"] = cutbacks;
@@ -120,7 +161,16 @@ nlohmann::json LoadCaseResult::to_json() const {
   j["energy_balance_error"] = energy_balance_error();
   j["contact_active_nodes"] = contact_active;
   j["contact_slipping_nodes"] = contact_slipping;
-  j["linear_solver"] = linear_solver;
+  if (method == "newton") {
+    j["linear_solver"] = linear_solver;
+  } else {
+    j["explicit_steps"] = explicit_steps;
+    j["damping_work_mJ"] = damping_work_mJ;
+    j["kinetic_energy_mJ"] = kinetic_mJ;
+    j["kinetic_to_internal_max"] = kinetic_to_internal_max;
+    j["hold_reaction_change"] = hold_change;
+    j["contact_search_s"] = contact_search_s;
+  }
   j["wall_time_s"] = wall_s;
   j["assembly_s"] = assembly_s;
   j["factorization_s"] = factorization_s;
@@ -155,6 +205,13 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.contact.friction = c.at("friction");
   s.contact.penalty_N_mm3 = c.at("penalty_N_mm3");
   s.contact.ramp_mm = c.at("ramp_gaps").get<double>() * w.value("gap_mm", 0.01);
+  // The default depth window (two search margins, ~ an element) reaches through the thin end of
+  // a lens: the node then "penetrates" the far face of the other yarn by most of its thickness
+  // and is thrown out (an energy source in the explicit route, a Newton cycle in the implicit).
+  s.contact.max_depth_mm =
+      c.at("max_depth_thickness").get<double>() *
+      std::min(w.at("warp").at("thickness_mm").get<double>(),
+               w.at("weft").at("thickness_mm").get<double>());
   // The meshed gap (and the small penetrations the faceting leaves) would otherwise pre-load
   // the crossovers at rest (about 25 MPa for a ramp of 2 gaps at the default penalty).
   s.contact.stress_free_start = true;
@@ -171,6 +228,15 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.increments_biaxial = v.at("increments_biaxial");
   s.shear_max_rad = v.at("shear_max_deg").get<double>() * M_PI / 180;
   s.increments_shear = v.at("increments_shear");
+  s.method = v.at("method") == "newton" ? VirtualTestMethod::newton
+                                        : VirtualTestMethod::explicit_quasistatic;
+  for (auto* o : {&s.explicit_biaxial, &s.explicit_shear}) {
+    o->step_safety = v.at("explicit_step_safety");
+    o->search_interval = v.at("contact_search_interval");
+    o->hold_fraction = v.at("explicit_hold_fraction");
+  }
+  s.explicit_biaxial.steps = v.at("explicit_steps_biaxial");
+  s.explicit_shear.steps = v.at("explicit_steps_shear");
   s.grid_points = v.at("grid_points");
   s.shear_points = v.at("shear_points");
   return s;

@@ -2,9 +2,14 @@
 /// Virtual tests on the periodic unit cell (paper section 3, FORMULATION.md §2): biaxial
 /// tension along rays eps22 = k eps11 and picture-frame in-plane shear, solved by the meso Newton
 /// solver with yarn contact; the results assembled into the material tables of common/.
-/// Past the shear locking angle the same implicit Newton runs on (contact continuation: the
-/// contact pairs are re-searched after every converged increment, cut-back on failure); the
-/// shear curve ends where Newton stops and the table extends it linearly (stated in provenance).
+/// Two solution methods, chosen in the weave file:
+///  explicit (default): the explicit quasi-static route of meso/solver/quasistatic_solver.hpp
+///    (fictitious mass, smooth ramp, adaptive damping of the fluctuation, a hold at the end to
+///    measure the distance to equilibrium); the contact needs no convergence, so it runs past
+///    the shear locking angle;
+///  newton: incremental Newton with contact re-search after every converged increment and
+///    cut-backs; the curve ends where Newton stops.
+/// Either way the shear table extends the last converged angle linearly (stated in provenance).
 #include <limits>
 #include <string>
 #include <vector>
@@ -15,10 +20,15 @@
 #include "meso/contact/yarn_contact.hpp"
 #include "meso/mesh/hex_mesh.hpp"
 #include "meso/solver/newton_solver.hpp"
+#include "meso/solver/quasistatic_solver.hpp"
 
 namespace wovenform::meso {
 
+enum class VirtualTestMethod { explicit_quasistatic, newton };
+
 struct VirtualTestSpec {
+  VirtualTestMethod method = VirtualTestMethod::explicit_quasistatic;
+  QuasiStaticOptions explicit_biaxial{}, explicit_shear{};
   YarnParams material;
   Hex8Settings hex;
   ContactSettings contact;
@@ -45,7 +55,12 @@ struct LoadCaseResult {
   /// Converged states, starting with the reference state: log strains, tensions per yarn [N],
   /// shear angle [rad], couple per cell [N mm].
   std::vector<double> eps11, eps22, t11_N, t22_N, gamma_rad, couple_Nmm;
+  std::string method;               ///< "explicit_quasistatic" or "newton"
   int dof = 0, increments = 0, newton_iterations = 0, cutbacks = 0;
+  int explicit_steps = 0;
+  double damping_work_mJ = 0, kinetic_mJ = 0, kinetic_to_internal_max = 0;
+  double hold_change = 0;           ///< explicit: relative change of the reactions in the hold
+  double contact_search_s = 0;
   double max_penetration_mm = 0;
   double internal_energy_mJ = 0, hourglass_energy_mJ = 0, contact_energy_mJ = 0;
   double friction_dissipation_mJ = 0, driver_work_mJ = 0;
@@ -53,7 +68,8 @@ struct LoadCaseResult {
   int contact_active = 0, contact_slipping = 0;
   std::string linear_solver;
   double reached = 0;               ///< load factor reached (1 = complete)
-  /// |work - (internal + contact + dissipation)| / work.
+  /// |work - (internal + contact + dissipation)| / work (the damping work and the kinetic
+  /// energy of the explicit route count as error).
   double energy_balance_error() const;
   nlohmann::json to_json() const;
 };

@@ -106,6 +106,7 @@ TEST(VirtualCell, ContactAtRestAndAssemblyCost) {
 TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
   const Cell& c = coarse_cell();
   VirtualTestSpec spec = c.spec;
+  spec.method = VirtualTestMethod::newton;
   spec.contact.friction = 0;
   spec.max_strain = 0.001;
   spec.increments_biaxial = 2;
@@ -128,3 +129,4 @@ TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
   EXPECT_GT(r.t11_N.back(), 0.0);
   EXPECT_GT(r.t22_N.back(), 0.0);
 }
+

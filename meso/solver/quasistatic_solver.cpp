@@ -1,0 +1,284 @@
+#include "meso/solver/quasistatic_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "common/errors.hpp"
+
+namespace wovenform::meso {
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+/// Displacement of a node under the drivers H without fluctuation: affine, H X, or (yarn net)
+/// the yarn's mid-line follows H and its section turns rigidly with the fibre, as in a
+/// pin-jointed net: u = H X_c + (R - I)(X - X_c), X_c the node's foot on its yarn's mid-line
+/// (x, y_c) for warp yarns, (x_c, y) for weft yarns, R the in-plane rotation of the fibre.
+class Predictor {
+ public:
+  Predictor(const HexMesh& mesh, bool yarn_net) : X_(mesh.nodes) {
+    yarn_.assign(X_.size(), -1);
+    if (!yarn_net || mesh.hex_yarn.size() != mesh.hexes.size() || mesh.yarns.empty()) return;
+    std::vector<double> sum(mesh.yarns.size(), 0.0);
+    std::vector<int> count(mesh.yarns.size(), 0);
+    for (size_t e = 0; e < mesh.hexes.size(); ++e)
+      for (int n : mesh.hexes[e]) yarn_[n] = mesh.hex_yarn[e];
+    warp_.resize(mesh.yarns.size());
+    for (size_t y = 0; y < mesh.yarns.size(); ++y)
+      warp_[y] = mesh.yarns[y].family == YarnFamily::warp;
+    for (size_t n = 0; n < X_.size(); ++n)
+      if (yarn_[n] >= 0) {
+        sum[yarn_[n]] += warp_[yarn_[n]] ? X_[n].y() : X_[n].x();
+        ++count[yarn_[n]];
+      }
+    for (size_t y = 0; y < sum.size(); ++y) centre_.push_back(sum[y] / std::max(count[y], 1));
+  }
+  Eigen::Vector3d operator()(int n, const DriverH& H) const {
+    const Eigen::Vector3d& X = X_[n];
+    const int y = yarn_[n];
+    if (y < 0) return H * X.head<2>();
+    Eigen::Vector2d Xc = X.head<2>();
+    (warp_[y] ? Xc.y() : Xc.x()) = centre_[y];
+    const Eigen::Vector2d off = X.head<2>() - Xc;
+    const Eigen::Vector3d Fa = (warp_[y] ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) +
+                               H.col(warp_[y] ? 0 : 1);
+    // Rotation taking the initial fibre axis to F e_fibre in the plane.
+    const double th = warp_[y] ? std::atan2(Fa.y(), Fa.x()) : std::atan2(-Fa.x(), Fa.y());
+    const double c = std::cos(th), s = std::sin(th);
+    Eigen::Vector3d u = H * Xc;
+    u.x() += (c - 1) * off.x() - s * off.y();
+    u.y() += s * off.x() + (c - 1) * off.y();
+    return u;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> X_;
+  std::vector<int> yarn_;
+  std::vector<bool> warp_;
+  std::vector<double> centre_;
+};
+
+double smooth_ramp(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+}  // namespace
+
+QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path,
+                                    const QuasiStaticOptions& opt,
+                                    const std::function<void(const QuasiStaticRecord&)>& on_record) {
+  if (opt.steps < 1 || opt.step_safety <= 0 || opt.step_safety >= 1 || opt.records < 1 ||
+      opt.search_interval < 1 || opt.hold_fraction < 0 || opt.damping_scale < 0 ||
+      opt.trend_fraction < 0 || opt.trend_fraction > 0.5)
+    throw common::InputError("quasi-static options", "steps/step_safety/records/search_interval",
+                             "steps " + std::to_string(opt.steps) + ", safety " +
+                                 std::to_string(opt.step_safety),
+                             "steps >= 1, 0 < safety < 1, records >= 1, interval >= 1");
+  const auto t_start = Clock::now();
+  model.set_tangent_needed(false);
+  const DofMap& dofs = model.dofs();
+  const HexMesh& mesh = model.mesh();
+  const std::vector<int>& act = model.active_index();
+  const std::vector<int>& pres = model.prescribed();
+  const int nr = dofs.num_reduced(), na = model.num_active();
+
+  // Fictitious mass from the Gershgorin row bounds of the reduced tangent (active columns only:
+  // a dependent node dof has one active term, its master's, with coefficient 1).
+  auto reduced_bound = [&] {
+    const Eigen::VectorXd b = model.stiffness_row_bound();
+    Eigen::VectorXd B = Eigen::VectorXd::Zero(nr);
+    for (int n = 0; n < dofs.num_nodes(); ++n)
+      for (int i = 0; i < 3; ++i)
+        for (const DofTerm& t : dofs.terms(n, i)) B[t.reduced] += std::abs(t.coef) * b[3 * n + i];
+    return B;
+  };
+  const Eigen::VectorXd B = reduced_bound();
+  Eigen::VectorXd m(na);
+  // Node and direction of each active dof, for the predictor of the imposed motion.
+  std::vector<int> node_of(na, -1), dir(na, -1);
+  int pin = -1;
+  for (int n = 0; n < dofs.num_nodes(); ++n) {
+    if (dofs.is_dependent(n)) continue;
+    int fixed = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int a = act[dofs.node_dof(n, i)];
+      if (a < 0) {
+        ++fixed;
+        continue;
+      }
+      node_of[a] = n;
+      dir[a] = i;
+    }
+    if (fixed == 3 && pin < 0) pin = n;
+  }
+  const Predictor predict(mesh, opt.yarn_net_predictor);
+  for (int r = 0; r < nr; ++r) {
+    const int a = act[r];
+    if (a < 0) continue;
+    if (!(B[r] > 0))
+      throw common::InputError("meso model", "reduced dof " + std::to_string(r),
+                               "no stiffness", "every active dof attached to an element");
+    m[a] = B[r] / (4 * opt.step_safety * opt.step_safety);
+  }
+  QuasiStaticReport rep;
+  rep.mass_total = m.sum() / 3;
+  const double mass_start = m.sum();
+
+  // w: fluctuation velocity (the only motion with inertia); the affine part of each step is
+  // imposed with the drivers.
+  Eigen::VectorXd q = model.q(), w = Eigen::VectorXd::Zero(na), f(na), f_old(na), daff(na);
+  Eigen::VectorXd r_full = model.reactions(), wbar = Eigen::VectorXd::Zero(na);
+  const int hold_steps = static_cast<int>(std::lround(opt.hold_fraction * opt.steps));
+  const int total = opt.steps + hold_steps;
+  const double trend_steps = opt.trend_fraction * opt.steps;
+  double W = 0, Waff = 0, Wd = 0, KE = 0, c = 0;
+  // Energy stored at the start (contact springs at rest): released as motion at the start.
+  const double E_start = std::abs(model.internal_energy() + model.form_energy());
+  int next_record = 1;
+  Assembly a;
+  f.setZero();
+  Eigen::VectorXd R_ramp_end;
+  for (int n = 1; n <= total; ++n) {
+    const double lam = smooth_ramp(static_cast<double>(n) / opt.steps);
+    Eigen::VectorXd q1 = q;
+    const Eigen::VectorXd p = path(lam);
+    for (size_t k = 0; k < pres.size(); ++k)
+      q1[pres[k]] = k < static_cast<size_t>(p.size()) ? p[k] : 0.0;
+    const DriverH H0 = model.drivers(q), H1 = model.drivers(q1);
+    const Eigen::Vector3d dpin =
+        pin < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(predict(pin, H1) - predict(pin, H0));
+    for (int k = 0; k < na; ++k)
+      daff[k] = node_of[k] < 0 ? 0.0
+                               : predict(node_of[k], H1)[dir[k]] - predict(node_of[k], H0)[dir[k]] -
+                                     dpin[dir[k]];
+    for (int r = 0; r < nr; ++r)
+      if (act[r] >= 0) q1[r] += daff[act[r]] + w[act[r]];
+    const auto t_el = Clock::now();
+    try {
+      model.evaluate(q1, 0.0, false, a);
+    } catch (const common::NumericalError& e) {
+      std::ostringstream s;
+      s << "explicit quasi-static: step " << n << " of " << total << " (load factor " << lam
+        << "): " << e.what();
+      throw common::NumericalError(s.str());
+    }
+    rep.element_s += since(t_el);
+    if (!a.residual.allFinite()) {
+      int bad = 0;
+      while (bad < nr && std::isfinite(a.residual[bad])) ++bad;
+      std::ostringstream s;
+      s << "explicit quasi-static: non-finite force at reduced dof " << bad << " at step " << n
+        << " (load factor " << lam << ")";
+      throw common::NumericalError(s.str());
+    }
+    // Work of the prescribed dofs and of the imposed affine motion (trapezoid on the forces).
+    for (int k : pres) W += 0.5 * (r_full[k] + a.residual[k]) * (q1[k] - q[k]);
+    for (int r = 0; r < nr; ++r)
+      if (act[r] >= 0) Waff += 0.5 * (r_full[r] + a.residual[r]) * daff[act[r]];
+    model.commit(q1, a.residual, false);
+    if (n % opt.search_interval == 0) {
+      const auto t_s = Clock::now();
+      model.update_forms();
+      rep.contact_search_s += since(t_s);
+    }
+    // The tangent stiffens (crushed sections, contact): raise the fictitious mass where the
+    // Gershgorin bound has outgrown it, keeping the kinetic energy of each dof.
+    if (opt.mass_update_interval > 0 && n % opt.mass_update_interval == 0) {
+      const auto t_m = Clock::now();
+      const Eigen::VectorXd B1 = reduced_bound();
+      for (int r = 0; r < nr; ++r) {
+        const int k = act[r];
+        if (k < 0) continue;
+        const double need = B1[r] / (4 * opt.step_safety * opt.step_safety);
+        if (need > m[k]) {
+          w[k] *= std::sqrt(m[k] / need);
+          rep.mass_added += need - m[k];
+          m[k] = need;
+        }
+      }
+      rep.mass_update_s += since(t_m);
+    }
+    r_full = a.residual;
+    q = q1;
+    f_old = f;
+    for (int r = 0; r < nr; ++r)
+      if (act[r] >= 0) f[act[r]] = -a.residual[r];
+    // Underwood: omega^2 from the last fluctuation increment w and the force change.
+    if (opt.damping_scale > 0 && n > 1) {
+      const double num = -w.dot(f - f_old), den = w.dot(m.cwiseProduct(w));
+      if (den > 0) c = opt.damping_scale * 2 * std::sqrt(std::max(num, 0.0) / den);
+    }
+    c = std::min(c, 2.0);  // c dt / 2 <= 1: over-damping beyond it only slows the relaxation
+    const Eigen::VectorXd w_old = w;
+    // The damping acts on w minus its trend wbar (a moving average over `trend_steps`): the
+    // steady fluctuation rate that the quasi-static path itself needs (yarns straightening as
+    // the load grows) is not resisted, only the oscillation about it.
+    w = ((1 - 0.5 * c) * w_old + f.cwiseQuotient(m) + c * wbar) / (1 + 0.5 * c);
+    const Eigen::VectorXd w_mid = 0.5 * (w + w_old);
+    Wd += c * (m.cwiseProduct(w_mid - wbar)).dot(w_mid);
+    // In the hold the load stands still: no trend to keep.
+    if (n >= opt.steps) wbar.setZero();
+    else if (trend_steps >= 1) wbar += (w - wbar) / trend_steps;
+    KE = 0.5 * w.dot(m.cwiseProduct(w));
+    const double stored = model.internal_energy() + model.form_energy();
+    if (!std::isfinite(KE) ||
+        (n > opt.steps / 100 &&
+         KE > 10 * std::max({std::abs(W) + std::abs(Waff), stored, E_start, 1e-12}))) {
+      int k = 0;
+      w.cwiseAbs().maxCoeff(&k);
+      // Where the tangent outgrew the mass: Gershgorin bound now over the one at the start.
+      const Eigen::VectorXd B1 = reduced_bound();
+      double growth = 0;
+      int kg = 0;
+      for (int r = 0; r < nr; ++r)
+        if (act[r] >= 0 && B1[r] / B[r] > growth) growth = B1[r] / B[r], kg = act[r];
+      std::ostringstream s;
+      s << "explicit quasi-static: kinetic energy " << KE << " mJ runs away (driver work " << W
+        << " mJ) at step " << n << " (load factor " << lam << "), fastest active dof " << k
+        << " (direction " << dir[k] << " at x = " << mesh.nodes[node_of[k]].transpose()
+        << " mm); the stiffness bound grew by " << growth << " at dof " << kg << " (direction "
+        << dir[kg] << " at x = " << mesh.nodes[node_of[kg]].transpose()
+        << " mm), damping c = " << c;
+      throw common::NumericalError(s.str());
+    }
+    if (n == opt.steps) R_ramp_end = r_full;
+    QuasiStaticRecord rec;
+    rec.step = n;
+    rec.load_factor = lam;
+    rec.kinetic = KE;
+    rec.internal = model.internal_energy();
+    rec.contact = model.form_energy();
+    rec.driver_work = W;
+    rec.affine_work = Waff;
+    rec.damping_work = Wd;
+    if (n <= opt.steps && next_record <= opt.records &&
+        lam >= static_cast<double>(next_record) / opt.records - 1e-12) {
+      ++next_record;
+      if (lam > 0.05 && stored > 0)
+        rep.kinetic_to_internal_max = std::max(rep.kinetic_to_internal_max, KE / stored);
+      if (on_record) on_record(rec);
+    }
+    if (n == total && hold_steps > 0) {
+      rec.hold = true;
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(pres.size()));
+      Eigen::VectorXd e = d;
+      for (size_t k = 0; k < pres.size(); ++k)
+        d[k] = r_full[pres[k]] - R_ramp_end[pres[k]], e[k] = r_full[pres[k]];
+      rep.hold_change = d.norm() / std::max(e.norm(), 1e-300);
+      if (on_record) on_record(rec);
+    }
+  }
+  rep.steps = total;
+  rep.driver_work = W;
+  rep.affine_work = Waff;
+  rep.mass_added /= mass_start;
+  rep.damping_work = Wd;
+  rep.kinetic = KE;
+  rep.wall_s = since(t_start);
+  return rep;
+}
+
+}  // namespace wovenform::meso
