@@ -291,11 +291,10 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
     const double ge = g + off;
     if (ge >= settings_.ramp_mm + settings_.search_margin_mm || ge < -settings_.max_depth_mm)
       continue;
-    // The most engaged face wins: the contact potential is then max over the faces, continuous
-    // when the choice switches (the closest |gap| rule made it jump between an engaged face and
-    // a free one: energy out of nothing in the explicit route). Wrong-side faces of a thin yarn
-    // are kept out by the depth window.
-    if (ge < best_dist) best = c, best_dist = ge, best_gap = g, best_xi = xi, best_n = nrm;
+    // The closest face wins (|gap|): the most engaged one (smallest gap) was tried for the
+    // explicit route and picks the side face of a block edge with its negative gap (wrong side).
+    if (std::abs(ge) < best_dist)
+      best = c, best_dist = std::abs(ge), best_gap = g, best_xi = xi, best_n = nrm;
   }
   return best;
 }

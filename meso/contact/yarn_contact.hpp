@@ -89,7 +89,7 @@ class YarnContact : public ExtraForm {
   struct Candidate {
     int slave, face, sx, sy;
   };
-  /// Most engaged candidate face (smallest gap with the offset) of slave s at (u, shift vectors
+  /// Closest candidate face (smallest |gap| with the offset) of slave s at (u, shift vectors
   /// cx, cy) whose projection falls inside and whose gap is within the window; -1 if none.
   int closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
               const Eigen::Vector3d& cy, double& gap, Eigen::Vector2d& xi,
