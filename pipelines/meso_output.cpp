@@ -140,11 +140,14 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
     t.provenance["time"] = now_iso();
     t.provenance["density"] = o.density;
     if (!failed.empty()) t.provenance["failed_cases"] = std::to_string(failed.size());
-    common::check_material_tables(t, out_dir + "/tables.h5");
-    common::write_tables_h5(out_dir + "/tables.h5", t);
-    std::filesystem::create_directories(out_dir + "/tables_csv");
-    common::write_tables_csv(out_dir + "/tables_csv", t);
-    summary["tables"] = "tables.h5";
+    // Tables from a run with a failed case are kept under another name: `run` and users looking
+    // for tables.h5 must not take them for a finished set.
+    const std::string name = failed.empty() ? "tables" : "tables_partial";
+    common::check_material_tables(t, out_dir + "/" + name + ".h5");
+    common::write_tables_h5(out_dir + "/" + name + ".h5", t);
+    std::filesystem::create_directories(out_dir + "/" + name + "_csv");
+    common::write_tables_csv(out_dir + "/" + name + "_csv", t);
+    summary["tables"] = name + ".h5";
     auto T = [&](double e1, double e2) { return t.t11_N(std::log1p(e1), std::log1p(e2)); };
     summary["key_results"] = {
         {"T11_N_at_1pct_k0", T(0.01, 0.0)},
@@ -153,6 +156,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
         {"C_Nmm_at_20deg", t.c_Nmm(20 * M_PI / 180)},
         {"C_Nmm_at_40deg", t.c_Nmm(40 * M_PI / 180)},
         {"C_Nmm_at_60deg", t.c_Nmm(60 * M_PI / 180)},
+        {"shear_angle_reached_deg", t.c_Nmm.x_last() * 180 / M_PI},
         {"tables_method", t.provenance["method"]}};
   } catch (const std::exception& e) {
     table_error = e.what();

@@ -134,7 +134,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   const int hold_steps = static_cast<int>(std::lround(opt.hold_fraction * opt.steps));
   const int total = opt.steps + hold_steps;
   const double trend_steps = opt.trend_fraction * opt.steps;
-  double W = 0, Waff = 0, Wd = 0, KE = 0, c = 0;
+  double W = 0, Waff = 0, Wd = 0, KE = 0, c = 0, Wd_record = 0, put_in_record = 0;
+  double Wabs = 0;  // sum of |work| of the drivers and the predictor, step by step
   // Energy stored at the start (contact springs at rest): released as motion at the start.
   const double E_start = std::abs(model.internal_energy() + model.form_energy());
   int next_record = 1;
@@ -175,9 +176,11 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       throw common::NumericalError(s.str());
     }
     // Work of the prescribed dofs and of the imposed affine motion (trapezoid on the forces).
-    for (int k : pres) W += 0.5 * (r_full[k] + a.residual[k]) * (q1[k] - q[k]);
+    double dW = 0, dWaff = 0;
+    for (int k : pres) dW += 0.5 * (r_full[k] + a.residual[k]) * (q1[k] - q[k]);
     for (int r = 0; r < nr; ++r)
-      if (act[r] >= 0) Waff += 0.5 * (r_full[r] + a.residual[r]) * daff[act[r]];
+      if (act[r] >= 0) dWaff += 0.5 * (r_full[r] + a.residual[r]) * daff[act[r]];
+    W += dW, Waff += dWaff, Wabs += std::abs(dW) + std::abs(dWaff);
     model.commit(q1, a.residual, false);
     if (n % opt.search_interval == 0) {
       const auto t_s = Clock::now();
@@ -257,6 +260,22 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     if (n <= opt.steps && next_record <= opt.records &&
         lam >= static_cast<double>(next_record) / opt.records - 1e-12) {
       ++next_record;
+      // Quasi-static or not: between two records the damping may take a small share of the
+      // work put in; when it takes more, the cell is driven faster than it relaxes (a jam) and
+      // the reactions are damping forces, not the material's. (The first interval holds the
+      // release of the contact state at rest.)
+      const double put_in = Wabs;
+      if (opt.max_damping_share > 0 && next_record > 3 &&
+          Wd - Wd_record > opt.max_damping_share * (put_in - put_in_record)) {
+        std::ostringstream s;
+        s << "explicit quasi-static: not quasi-static at step " << n << " (load factor " << lam
+          << "): since the last recorded state the damping dissipated " << Wd - Wd_record
+          << " mJ of the " << put_in - put_in_record << " mJ put in by the drivers (limit "
+          << opt.max_damping_share << "): the cell is driven faster than it relaxes (more "
+          << "steps), or the path jams";
+        throw common::NumericalError(s.str());
+      }
+      Wd_record = Wd, put_in_record = put_in;
       if (lam > 0.05 && stored > 0)
         rep.kinetic_to_internal_max = std::max(rep.kinetic_to_internal_max, KE / stored);
       if (on_record) on_record(rec);

@@ -47,6 +47,9 @@ struct QuasiStaticOptions {
   /// Length of the moving average of the fluctuation rate that the damping leaves alone, as a
   /// fraction of the ramp (0: damp the whole fluctuation rate).
   double trend_fraction = 0.01;
+  /// The run stops (NumericalError) when, between two recorded states (from the third on), the
+  /// damping work exceeds this share of the work put in (0: no check).
+  double max_damping_share = 0.1;
 };
 
 /// A recorded state (also the final one after the hold).

@@ -201,6 +201,9 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   } catch (const common::InputError& e) {
     throw common::InputError(file + ": /material: " + e.what());
   }
+  const auto& el = w.at("element");
+  s.hex.integration = hex_integration_from_string(el.at("integration"));
+  s.hex.hourglass_modulus = el.at("hourglass_ratio").get<double>() * s.material.E1;
   const auto& c = w.at("contact");
   s.contact.friction = c.at("friction");
   s.contact.penalty_N_mm3 = c.at("penalty_N_mm3");
@@ -275,7 +278,10 @@ LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
     // gamma from H: H(1,0) = sin(gamma/2).
     const double g = 2 * std::asin(std::clamp(h(1, 0), -1.0, 1.0));
     r.gamma_rad.push_back(g);
-    r.couple_Nmm.push_back(shear_couple(R, g));
+    // Per crossover cell p1 x p2, as the macro tables (FORMULATION.md §1): the periodic cell
+    // holds (Lx / p_weft)(Ly / p_warp) of them.
+    const double cells = mesh.cell_x_mm * mesh.cell_y_mm / (mesh.warp_spacing_mm * mesh.weft_spacing_mm);
+    r.couple_Nmm.push_back(shear_couple(R, g) / cells);
   };
   return run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress);
 }
@@ -380,6 +386,11 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
                             "meso T22");
   // Shear: resample the converged (gamma, C) points; C(0) = 0 by symmetry of the unloaded cell.
   std::vector<double> g = shear->gamma_rad, c = shear->couple_Nmm;
+  // The forming solver needs C non-decreasing: before locking the couple is friction-level
+  // noise (hundredths of N mm on the plain cell); a running maximum removes its dips.
+  int lifted = 0;
+  for (size_t i = 1; i < c.size(); ++i)
+    if (c[i] < c[i - 1]) c[i] = c[i - 1], ++lifted;
   t.c_Nmm = common::Table1D::resample(g, c, spec.shear_points, common::Outside::clamp,
                                       common::Outside::linear, "meso C");
   t.warp_spacing_mm = mesh.warp_spacing_mm;
@@ -387,10 +398,10 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
   std::ostringstream notes;
   notes << "tension: " << rays.size() << " biaxial rays eps22 = k eps11, grid interpolated "
         << "linearly along the neighbouring rays at the same normalised radius, then linearly in "
-        << "the polar angle; " << clamped << " negative grid values set to 0. shear: implicit "
-        << "Newton with contact re-search after every increment and cut-backs, reached "
-        << g.back() * 180 / M_PI << " deg of " << spec.shear_max_rad * 180 / M_PI
-        << " deg; linear extrapolation above";
+        << "the polar angle; " << clamped << " negative grid values set to 0. shear: "
+        << shear->method << ", reached " << g.back() * 180 / M_PI << " deg of "
+        << spec.shear_max_rad * 180 / M_PI << " deg (" << lifted
+        << " points lifted to the running maximum); linear extrapolation above";
   t.provenance["method"] = notes.str();
   return t;
 }

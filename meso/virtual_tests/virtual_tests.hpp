@@ -53,7 +53,7 @@ struct LoadCaseResult {
   bool ok = false;
   std::string diagnosis;            ///< why it failed (empty when ok)
   /// Converged states, starting with the reference state: log strains, tensions per yarn [N],
-  /// shear angle [rad], couple per cell [N mm].
+  /// shear angle [rad], couple per crossover cell p1 x p2 [N mm] (the macro tables' cell).
   std::vector<double> eps11, eps22, t11_N, t22_N, gamma_rad, couple_Nmm;
   std::string method;               ///< "explicit_quasistatic" or "newton"
   int dof = 0, increments = 0, newton_iterations = 0, cutbacks = 0;

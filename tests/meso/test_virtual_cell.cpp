@@ -108,6 +108,10 @@ TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
   VirtualTestSpec spec = c.spec;
   spec.method = VirtualTestMethod::newton;
   spec.contact.friction = 0;
+  // The contact this test was written for (Newton's convergence with the contact tangent): the
+  // stiff penalty and short ramp that were the defaults before the explicit route.
+  spec.contact.penalty_N_mm3 = 1e4;
+  spec.contact.ramp_mm = 0.02;
   spec.max_strain = 0.001;
   spec.increments_biaxial = 2;
   spec.newton.max_cutbacks = 0;

@@ -1,5 +1,6 @@
 // `wovenform meso` and `wovenform run` on bad input: exit 2 with a message naming the file and
-// the JSON pointer, before any solve. (Solves of the cell are in the benchmark: see the report.)
+// the JSON pointer, before any solve; and a load case that fails (the shear of the coarse plain
+// cell jams past 10 deg): exit 3 with its diagnosis, the other cases kept.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -55,6 +56,42 @@ TEST(MesoCommand, NegativeFrictionIsBadInput) {
   std::string err;
   EXPECT_EQ(run("meso " + w + " -o " + d + "/out", err), 2);
   EXPECT_NE(err.find("/contact/friction"), std::string::npos) << err;
+}
+
+TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
+  const std::string d = tmp_dir("fail");
+  const std::string w = write_weave(d, [](nlohmann::json& j) {
+    j["virtual_tests"]["k_values"] = {0, "inf"};
+    j["virtual_tests"]["explicit_steps_biaxial"] = 1000;
+    j["virtual_tests"]["increments_shear"] = 12;
+    j["virtual_tests"]["explicit_steps_shear"] = 12000;
+    // A contact 300 times stiffer than the yarn through its thickness: the shear jams at
+    // 10-15 deg (see the schema's penalty_N_mm3).
+    j["contact"]["penalty_N_mm3"] = 1e4;
+    j["contact"]["ramp_gaps"] = 2;
+  });
+  std::string err;
+  ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 3) << err;
+  EXPECT_NE(err.find("load case shear"), std::string::npos) << err;
+  EXPECT_NE(err.find("not quasi-static"), std::string::npos) << err;
+  EXPECT_EQ(err.find("load case biaxial"), std::string::npos) << err;
+  std::ifstream in(d + "/out/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["status"], "failed_cases");
+  int ok = 0;
+  for (const auto& c : s["load_cases"]) {
+    EXPECT_TRUE(fs::exists(d + "/out/cases/" + c["name"].get<std::string>() + ".csv"));
+    if (c["status"] == "ok") {
+      ++ok;
+    } else {
+      EXPECT_EQ(c["name"], "shear");
+      EXPECT_FALSE(c["diagnosis"].get<std::string>().empty());
+      EXPECT_GT(c["shear_angle_reached_deg"].get<double>(), 0.0);  // the converged part kept
+    }
+  }
+  EXPECT_EQ(ok, 2);
+  EXPECT_FALSE(fs::exists(d + "/out/tables.h5"));  // not a finished set
+  EXPECT_TRUE(fs::exists(d + "/out/tables_partial.h5"));
 }
 
 TEST(MesoCommand, ShippedWeavesValidateWithMaterialKeys) {
