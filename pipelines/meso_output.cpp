@@ -111,10 +111,13 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
           ? "implicit Newton (UMFPACK on the exact element tangent + contact tangent), contact "
             "pairs re-searched after every converged increment (contact continuation), cut-back "
             "on failure"
-          : "explicit quasi-static (central differences, fictitious mass from the Gershgorin "
-            "bound at step = 0.8 of stable, smooth ramp, Underwood damping of the fluctuation "
-            "velocity, contact pairs re-searched every few steps, a hold at the end load); the "
-            "same route for the biaxial rays and the shear test past locking";
+          : "explicit quasi-static (meso/solver/quasistatic_solver.hpp): central differences "
+            "on the fluctuation about a yarn-net predictor (yarn mid-lines follow the drivers, "
+            "sections turn with the fibre), fictitious mass from the Gershgorin bound at 0.8 of "
+            "the stable step (raised when the tangent stiffens), smooth ramp, Underwood damping "
+            "of the fluctuation about its moving average, contact pairs re-searched every few "
+            "steps, a hold at the end load; a case stops when the damping takes more than 10 % "
+            "of the work put in; the same route for the biaxial rays and the shear test";
   summary["load_cases"] = nlohmann::json::array();
   std::vector<std::string> failed;
   int increments = 0, iterations = 0;

@@ -3,6 +3,7 @@
 /// tension per yarn T11(e11, e22), T22(e11, e22) [N] and shear couple per cell C(gamma) [N mm],
 /// with e the logarithmic yarn strain ln(l/l0) and gamma = pi/2 - (angle between the yarns) [rad].
 /// Yarns carry no compression unless a table says otherwise; C is odd in gamma.
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -28,16 +29,17 @@ struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per
 struct TableTension {  ///< bilinear tables over (e11, e22)
   const common::Table2D* T11 = nullptr;
   const common::Table2D* T22 = nullptr;
-  double t11(double e1, double e2) const { return (*T11)(e1, e2); }
-  double t22(double e1, double e2) const { return (*T22)(e1, e2); }
+  /// A dry yarn carries no compression: a table extrapolated below its grid is cut at 0.
+  double t11(double e1, double e2) const { return std::max((*T11)(e1, e2), 0.0); }
+  double t22(double e1, double e2) const { return std::max((*T22)(e1, e2), 0.0); }
   /// Tangent bound for the stable step: the largest slope of the table (a crimp law's tangent
   /// grows from ~0 to the yarn stiffness within a few steps of loading, faster than the step is
   /// re-evaluated, so the current tangent would give unstable steps).
   double dt11(double, double) const { return max_dt11; }
   double dt22(double, double) const { return max_dt22; }
   double max_dt11 = 0, max_dt22 = 0;
-  double max_tangent_1() const { return T11->max_abs_slope_x(); }
-  double max_tangent_2() const { return T22->max_abs_slope_y(); }
+  double max_tangent_1() const { return max_dt11; }
+  double max_tangent_2() const { return max_dt22; }
 };
 
 /// Shear laws, odd in gamma: C(-g) = -C(g).
@@ -82,7 +84,12 @@ struct WovenMaterial {
   std::string description;        ///< for summaries: source and provenance
 
   TableTension table_tension() const {
-    return {&tables.t11_N, &tables.t22_N, tables.t11_N.max_abs_slope_x(), tables.t22_N.max_abs_slope_y()};
+    // Gershgorin over the coupled pair: a table whose T11 also grows with eps22 (crimp
+    // interchange, as the meso tables do) stiffens the warp row by |dT11/de22| too.
+    const auto& a = tables.t11_N;
+    const auto& b = tables.t22_N;
+    return {&a, &b, a.max_abs_slope_x() + a.max_abs_slope_y(),
+            b.max_abs_slope_y() + b.max_abs_slope_x()};
   }
   TableShear table_shear() const { return {&tables.c_Nmm}; }
   /// Largest tension tangent per unit width [N/mm] of both families (stable time step).

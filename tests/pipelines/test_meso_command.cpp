@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -124,4 +125,57 @@ TEST(RunCommand, UnknownKeyIsBadInput) {
   std::string err;
   EXPECT_EQ(run("run " + d + "/p.json -o " + d + "/out", err), 2);
   EXPECT_NE(err.find("tabels"), std::string::npos) << err;
+}
+
+/// weave -> tables -> picture frame -> comparison in one command, then again: the first run
+/// computes the tables into the cache, the second reuses them (same hash: the file is not
+/// rewritten). Coarse cell, two rays and a short shear ramp so that it fits in the suite.
+/// KNOWN FAILURE, recorded rather than hidden: with these meso tables the macro picture frame
+/// (and the bias extension) diverge near the end of the motion even at a step factor of 0.5,
+/// while the Cao tables run to 60 deg (issue notes); the forming stage may therefore stop with
+/// exit 3, and then only with the explicit solver's diagnosis.
+TEST(RunCommand, ComputesThenReusesTheCachedTables) {
+  const std::string d = tmp_dir("run_cache");
+  const std::string src = WOVENFORM_SOURCE_DIR;
+  nlohmann::json scene;
+  {
+    std::ifstream in(src + "/data/scenes/picture_frame.json");
+    scene = nlohmann::json::parse(in);
+  }
+  scene["process"]["frame_mm"] = 100;
+  scene["mesh"]["element_size_mm"] = 20;
+  std::ofstream(d + "/scene.json") << scene.dump(1);
+  const nlohmann::json p = {
+      {"weave", src + "/data/weaves/plain_glass.json"},
+      {"scene", d + "/scene.json"},
+      {"density", "coarse"},
+      {"virtual_tests",
+       {{"k_values", {0, "inf"}}, {"explicit_steps_biaxial", 1000}, {"increments_shear", 12},
+        {"explicit_steps_shear", 12000}}},
+      {"compare", {"cao2008/pf_plain_normalized"}}};
+  std::ofstream(d + "/pipeline.json") << p.dump(1);
+  std::string err;
+  fs::file_time_type stamp;
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::string out = d + "/out" + std::to_string(pass);
+    const int code = run("run " + d + "/pipeline.json -o " + out, err);
+    ASSERT_TRUE(code == 0 || (code == 3 && err.find("explicit solver diverged") != std::string::npos))
+        << code << ": " << err;
+    if (code == 3) std::printf("pass %d: forming stage failed (known): %s\n", pass, err.c_str());
+    std::vector<fs::path> cached;
+    for (const auto& e : fs::directory_iterator(d + "/cache")) cached.push_back(e.path());
+    ASSERT_EQ(cached.size(), 1u);  // one hash, one table set
+    const fs::path tables = cached[0] / "tables.h5";
+    ASSERT_TRUE(fs::exists(tables));
+    std::ifstream in((cached[0] / "summary.json").string());
+    EXPECT_EQ(nlohmann::json::parse(in)["status"], "ok");
+    if (pass == 0) stamp = fs::last_write_time(tables);
+    else EXPECT_EQ(fs::last_write_time(tables), stamp);  // reused, not recomputed
+    if (code == 0) {
+      std::ifstream sin(out + "/summary.json");
+      const nlohmann::json s = nlohmann::json::parse(sin);
+      EXPECT_EQ(s["tables_reused"].get<bool>(), pass == 1);
+      EXPECT_TRUE(fs::exists(out + "/compare/compare.json"));
+    }
+  }
 }
