@@ -66,10 +66,7 @@ TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
     j["virtual_tests"]["explicit_steps_biaxial"] = 1000;
     j["virtual_tests"]["increments_shear"] = 12;
     j["virtual_tests"]["explicit_steps_shear"] = 12000;
-    // A contact 300 times stiffer than the yarn through its thickness: the shear jams at
-    // 10-15 deg (see the schema's penalty_N_mm3).
-    j["contact"]["penalty_N_mm3"] = 1e4;
-    j["contact"]["ramp_gaps"] = 2;
+    // The default stiff contact: the shear jams at 10-15 deg (see the schema's penalty_N_mm3).
   });
   std::string err;
   ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 3) << err;
@@ -145,8 +142,14 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
   scene["process"]["frame_mm"] = 100;
   scene["mesh"]["element_size_mm"] = 20;
   std::ofstream(d + "/scene.json") << scene.dump(1);
+  // A soft contact, with which the short shear ramp of the coarse cell completes (with the
+  // default stiff one it jams at 10-15 deg: see the schema's penalty_N_mm3).
+  const std::string weave = write_weave(d, [](nlohmann::json& j) {
+    j["contact"]["penalty_N_mm3"] = 30;
+    j["contact"]["ramp_gaps"] = 10;
+  });
   const nlohmann::json p = {
-      {"weave", src + "/data/weaves/plain_glass.json"},
+      {"weave", weave},
       {"scene", d + "/scene.json"},
       {"density", "coarse"},
       {"virtual_tests",
