@@ -29,9 +29,8 @@ struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per
 struct TableTension {  ///< bilinear tables over (e11, e22)
   const common::Table2D* T11 = nullptr;
   const common::Table2D* T22 = nullptr;
-  /// A dry yarn carries no compression: a table extrapolated below its grid is cut at 0.
-  double t11(double e1, double e2) const { return std::max((*T11)(e1, e2), 0.0); }
-  double t22(double e1, double e2) const { return std::max((*T22)(e1, e2), 0.0); }
+  double t11(double e1, double e2) const { return (*T11)(e1, e2); }
+  double t22(double e1, double e2) const { return (*T22)(e1, e2); }
   /// Tangent bound for the stable step: the largest slope of the table (a crimp law's tangent
   /// grows from ~0 to the yarn stiffness within a few steps of loading, faster than the step is
   /// re-evaluated, so the current tangent would give unstable steps).

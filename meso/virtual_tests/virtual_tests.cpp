@@ -380,13 +380,9 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
       z22[i * n + j] = std::max(v22, 0.0);
     }
   common::MaterialTables t;
-  // Below the grid (a shortened yarn) the tension falls on with the first cell's slope (the
-  // forming solver cuts it at 0): held constant, a yarn shortening under the crimp-interchange
-  // tension T11(0, eps22) > 0 would give work back for nothing (a macro picture frame with
-  // these tables gained energy that way and stopped with exit 3).
-  t.t11_N = common::Table2D(0, d, n, 0, d, n, z11, common::Outside::linear, common::Outside::linear,
+  t.t11_N = common::Table2D(0, d, n, 0, d, n, z11, common::Outside::clamp, common::Outside::linear,
                             "meso T11");
-  t.t22_N = common::Table2D(0, d, n, 0, d, n, z22, common::Outside::linear, common::Outside::linear,
+  t.t22_N = common::Table2D(0, d, n, 0, d, n, z22, common::Outside::clamp, common::Outside::linear,
                             "meso T22");
   // Shear: resample the converged (gamma, C) points; C(0) = 0 by symmetry of the unloaded cell.
   std::vector<double> g = shear->gamma_rad, c = shear->couple_Nmm;

@@ -66,7 +66,8 @@ const LoadCaseResult& ray(double k) { return rays().by_k.at(k); }
 constexpr double inf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-TEST(VirtualTables, EveryRayCompletesNearEquilibrium) {
+namespace {
+void EveryRayCompletesNearEquilibrium() {
   for (const auto& [k, c] : rays().by_k) {
     ASSERT_TRUE(c.ok) << c.name << ": " << c.diagnosis;
     EXPECT_EQ(c.eps11.size(), static_cast<size_t>(rays().spec.increments_biaxial + 1)) << c.name;
@@ -76,7 +77,7 @@ TEST(VirtualTables, EveryRayCompletesNearEquilibrium) {
   }
 }
 
-TEST(VirtualTables, WorkOfTheDriversIsStoredOrDissipatedByFriction) {
+void WorkOfTheDriversIsStoredOrDissipatedByFriction() {
   for (const auto& [k, c] : rays().by_k) {
     ASSERT_TRUE(c.ok) << c.name;
     EXPECT_LT(c.energy_balance_error(), 0.02) << c.name << ": damping " << c.damping_work_mJ
@@ -86,7 +87,7 @@ TEST(VirtualTables, WorkOfTheDriversIsStoredOrDissipatedByFriction) {
 
 /// T11 along the ray k at the recorded point i against T22 along the ray 1/k at the same point
 /// (the strains are swapped): warp and weft are the same yarn in the plain weave.
-TEST(VirtualTables, BalancedFabricIsSymmetric) {
+void BalancedFabricIsSymmetric() {
   for (const auto& [k, kk] : {std::pair{0.0, inf}, std::pair{0.5, 2.0}, std::pair{1.0, 1.0}}) {
     const LoadCaseResult &a = ray(k), &b = ray(kk);
     ASSERT_TRUE(a.ok && b.ok);
@@ -100,7 +101,7 @@ TEST(VirtualTables, BalancedFabricIsSymmetric) {
   }
 }
 
-TEST(VirtualTables, EquibiaxialIsNonLinearAtSmallStrainThenNearlyLinear) {
+void EquibiaxialIsNonLinearAtSmallStrainThenNearlyLinear() {
   const LoadCaseResult& c = ray(1.0);
   ASSERT_TRUE(c.ok);
   const size_t n = c.eps11.size();
@@ -115,11 +116,37 @@ TEST(VirtualTables, EquibiaxialIsNonLinearAtSmallStrainThenNearlyLinear) {
   for (size_t i = n - 3; i < n; ++i) EXPECT_NEAR(slope(i), mean, 0.15 * mean) << "interval " << i;
 }
 
-TEST(VirtualTables, UniaxialIsSofterThanEquibiaxialAtSmallStrain) {
+void UniaxialIsSofterThanEquibiaxialAtSmallStrain() {
   const LoadCaseResult &u = ray(0.0), &e = ray(1.0);
   ASSERT_TRUE(u.ok && e.ok);
   for (size_t i = 1; i <= 2; ++i) {
     ASSERT_NEAR(u.eps11[i], e.eps11[i], 1e-12);
     EXPECT_LT(u.t11_N[i], e.t11_N[i]) << "at eps11 = " << u.eps11[i];
+  }
+}
+}  // namespace
+
+// One test (one process): ctest runs every TEST in a process of its own and the rays take
+// about two minutes.
+TEST(VirtualTables, BiaxialRaysOfTheCoarsePlainCell) {
+  {
+    SCOPED_TRACE("EveryRayCompletesNearEquilibrium");
+    EveryRayCompletesNearEquilibrium();
+  }
+  {
+    SCOPED_TRACE("WorkOfTheDriversIsStoredOrDissipatedByFriction");
+    WorkOfTheDriversIsStoredOrDissipatedByFriction();
+  }
+  {
+    SCOPED_TRACE("BalancedFabricIsSymmetric");
+    BalancedFabricIsSymmetric();
+  }
+  {
+    SCOPED_TRACE("EquibiaxialIsNonLinearAtSmallStrainThenNearlyLinear");
+    EquibiaxialIsNonLinearAtSmallStrainThenNearlyLinear();
+  }
+  {
+    SCOPED_TRACE("UniaxialIsSofterThanEquibiaxialAtSmallStrain");
+    UniaxialIsSofterThanEquibiaxialAtSmallStrain();
   }
 }
