@@ -7,35 +7,14 @@
 #include <cstdio>
 
 #include "meso/mesh/structured_block.hpp"
+#include "tests/meso/periodic_block_fixture.hpp"
 #include "meso/solver/macro_loads.hpp"
 
 using namespace wovenform::meso;
 
+using test::distorted_periodic_block;
 namespace {
-YarnParams yarn() {
-  YarnParams p;
-  p.E1 = 2.0e4;
-  p.E_eps = 20.0;
-  p.E0_crush = 1.0e4;
-  p.nu12 = 0.2;
-  p.nu13 = 0.2;
-  p.G12 = p.G13 = p.G23 = 5.0;
-  return p;
-}
-/// 3x3x2 periodic block with perturbed interior nodes (periodicity is kept).
-HexMesh distorted_periodic_block(BlockSpec& spec) {
-  spec.size = {2.0, 1.5, 0.4};
-  spec.nx = spec.ny = 3;
-  spec.nz = 2;
-  spec.fibre = Eigen::Vector3d(1, 0.2, 0.1);
-  HexMesh mesh = make_structured_block(spec);
-  for (int k = 0; k <= 2; ++k)
-    for (int j = 1; j < 3; ++j)
-      for (int i = 1; i < 3; ++i)
-        mesh.nodes[block_node(spec, i, j, k)] +=
-            Eigen::Vector3d(0.12 * ((i + j) % 2 - 0.5), 0.08 * ((i + 2 * j) % 3 - 1), 0.0);
-  return mesh;
-}
+YarnParams yarn() { return test::block_yarn(); }
 }  // namespace
 
 TEST(PeriodicDofMap, ExpandsToTheMacroJumpOnEveryPair) {
