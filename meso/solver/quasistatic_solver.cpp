@@ -36,19 +36,28 @@ class Predictor {
       }
     for (size_t y = 0; y < sum.size(); ++y) centre_.push_back(sum[y] / std::max(count[y], 1));
   }
-  Eigen::Vector3d operator()(int n, const DriverH& H) const {
+  /// The drivers and the in-plane fibre rotations of both families (warp 0, weft 1) for H,
+  /// evaluated once per state rather than once per node.
+  struct At {
+    DriverH H;
+    double c[2], s[2];
+  };
+  static At at(const DriverH& H) {
+    At a{H, {}, {}};
+    const double th[2] = {std::atan2(H(1, 0), 1 + H(0, 0)), std::atan2(-H(0, 1), 1 + H(1, 1))};
+    for (int f = 0; f < 2; ++f) a.c[f] = std::cos(th[f]), a.s[f] = std::sin(th[f]);
+    return a;
+  }
+  Eigen::Vector3d operator()(int n, const At& a) const {
     const Eigen::Vector3d& X = X_[n];
     const int y = yarn_[n];
-    if (y < 0) return H * X.head<2>();
+    if (y < 0) return a.H * X.head<2>();
+    const int f = warp_[y] ? 0 : 1;
     Eigen::Vector2d Xc = X.head<2>();
-    (warp_[y] ? Xc.y() : Xc.x()) = centre_[y];
+    (f == 0 ? Xc.y() : Xc.x()) = centre_[y];
     const Eigen::Vector2d off = X.head<2>() - Xc;
-    const Eigen::Vector3d Fa = (warp_[y] ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) +
-                               H.col(warp_[y] ? 0 : 1);
-    // Rotation taking the initial fibre axis to F e_fibre in the plane.
-    const double th = warp_[y] ? std::atan2(Fa.y(), Fa.x()) : std::atan2(-Fa.x(), Fa.y());
-    const double c = std::cos(th), s = std::sin(th);
-    Eigen::Vector3d u = H * Xc;
+    const double c = a.c[f], s = a.s[f];
+    Eigen::Vector3d u = a.H * Xc;
     u.x() += (c - 1) * off.x() - s * off.y();
     u.y() += s * off.x() + (c - 1) * off.y();
     return u;
@@ -148,13 +157,19 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     const Eigen::VectorXd p = path(lam);
     for (size_t k = 0; k < pres.size(); ++k)
       q1[pres[k]] = k < static_cast<size_t>(p.size()) ? p[k] : 0.0;
-    const DriverH H0 = model.drivers(q), H1 = model.drivers(q1);
+    const Predictor::At P0 = Predictor::at(model.drivers(q)), P1 = Predictor::at(model.drivers(q1));
     const Eigen::Vector3d dpin =
-        pin < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(predict(pin, H1) - predict(pin, H0));
-    for (int k = 0; k < na; ++k)
-      daff[k] = node_of[k] < 0 ? 0.0
-                               : predict(node_of[k], H1)[dir[k]] - predict(node_of[k], H0)[dir[k]] -
-                                     dpin[dir[k]];
+        pin < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(predict(pin, P1) - predict(pin, P0));
+    // One predictor increment per node (its active dofs are consecutive in node order).
+    Eigen::Vector3d du = Eigen::Vector3d::Zero();
+    for (int k = 0, last = -1; k < na; ++k) {
+      if (node_of[k] < 0) {
+        daff[k] = 0;
+        continue;
+      }
+      if (node_of[k] != last) last = node_of[k], du = predict(last, P1) - predict(last, P0) - dpin;
+      daff[k] = du[dir[k]];
+    }
     for (int r = 0; r < nr; ++r)
       if (act[r] >= 0) q1[r] += daff[act[r]] + w[act[r]];
     const auto t_el = Clock::now();
