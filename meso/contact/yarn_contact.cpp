@@ -255,8 +255,20 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
   const int ns = slaves_[s].node;
   const Eigen::Vector3d p = X_[ns] + u.segment<3>(3 * ns);
   const double off = offset_.empty() ? 0.0 : offset_[s];
-  int best = -1;
-  double best_dist = 1e300;
+  // Per master body (yarn and periodic image): the node is outside when any face in front of it
+  // sees it (gap >= 0), and then the smallest such gap is the body's; it penetrates only when
+  // every projecting face of the body has it behind (gap < 0), and then the shallowest is the
+  // body's. The most engaged body wins. (The closest |gap| over all faces picks, next to a
+  // lens tip, the far face with the node behind its plane: a jump from +g to -g.)
+  struct Body {
+    int yarn, sx, sy;
+    int pos = -1, neg = -1;
+    double g_pos = 1e300, g_neg = -1e300;
+    Eigen::Vector2d xi_pos = Eigen::Vector2d::Zero(), xi_neg = Eigen::Vector2d::Zero();
+    Eigen::Vector3d n_pos = Eigen::Vector3d::Zero(), n_neg = Eigen::Vector3d::Zero();
+  };
+  Body bodies[8];
+  int nb = 0;
   for (int c = first_[s]; c < first_[s + 1]; ++c) {
     const Candidate& cd = candidates_[c];
     std::array<Eigen::Vector3d, 4> xm;
@@ -291,10 +303,31 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
     const double ge = g + off;
     if (ge >= settings_.ramp_mm + settings_.search_margin_mm || ge < -settings_.max_depth_mm)
       continue;
-    // The closest face wins (|gap|): the most engaged one (smallest gap) was tried for the
-    // explicit route and picks the side face of a block edge with its negative gap (wrong side).
-    if (std::abs(ge) < best_dist)
-      best = c, best_dist = std::abs(ge), best_gap = g, best_xi = xi, best_n = nrm;
+    const int yarn = faces_[cd.face].yarn;
+    int b = 0;
+    while (b < nb && !(bodies[b].yarn == yarn && bodies[b].sx == cd.sx && bodies[b].sy == cd.sy))
+      ++b;
+    if (b == nb) {
+      if (nb == 8) continue;  // more bodies than a crossing can hold: keep the first ones
+      bodies[nb++] = Body{yarn, cd.sx, cd.sy};
+    }
+    Body& B = bodies[b];
+    if (ge >= 0 && ge < B.g_pos) B.pos = c, B.g_pos = ge, B.xi_pos = xi, B.n_pos = nrm;
+    if (ge < 0 && ge > B.g_neg) B.neg = c, B.g_neg = ge, B.xi_neg = xi, B.n_neg = nrm;
+  }
+  int best = -1;
+  double best_ge = 1e300;
+  for (int b = 0; b < nb; ++b) {
+    const Body& B = bodies[b];
+    const bool outside = B.pos >= 0;
+    const double ge = outside ? B.g_pos : B.g_neg;
+    if (ge < best_ge) {
+      best_ge = ge;
+      best = outside ? B.pos : B.neg;
+      best_gap = ge - off;
+      best_xi = outside ? B.xi_pos : B.xi_neg;
+      best_n = outside ? B.n_pos : B.n_neg;
+    }
   }
   return best;
 }

@@ -207,6 +207,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   const auto& c = w.at("contact");
   s.contact.friction = c.at("friction");
   s.contact.penalty_N_mm3 = c.at("penalty_N_mm3");
+  s.contact.two_pass = c.at("two_pass");
   s.contact.ramp_mm = c.at("ramp_gaps").get<double>() * w.value("gap_mm", 0.01);
   // The default depth window (two search margins, ~ an element) reaches through the thin end of
   // a lens: the node then "penetrates" the far face of the other yarn by most of its thickness
