@@ -252,7 +252,7 @@ void MesoModel::set_tangent_needed(bool needed) {
   if (rebuild) build_pattern();
 }
 
-Eigen::VectorXd MesoModel::stiffness_row_bound() const {
+Eigen::VectorXd MesoModel::element_row_bound() const {
   const Eigen::VectorXd u = displacements();
   Eigen::VectorXd rows = Eigen::VectorXd::Zero(u.size());
   Hex8Result res;
@@ -267,6 +267,11 @@ Eigen::VectorXd MesoModel::stiffness_row_bound() const {
       for (int i = 0; i < 3; ++i)
         rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();
   }
+  return rows;
+}
+
+Eigen::VectorXd MesoModel::form_row_bound() const {
+  Eigen::VectorXd rows = Eigen::VectorXd::Zero(3 * mesh_.nodes.size());
   for (const auto& form : forms_) form->add_row_bound(rows);
   return rows;
 }

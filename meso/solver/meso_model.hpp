@@ -62,7 +62,11 @@ class MesoModel {
   void set_tangent_needed(bool needed);
   /// Gershgorin bound of the tangent at the converged state: per node dof (flat, 3 per node)
   /// sum_e sum_j |K^e_ij| plus the forms' bounds [N/mm]. For explicit stability (mass scaling).
-  Eigen::VectorXd stiffness_row_bound() const;
+  Eigen::VectorXd stiffness_row_bound() const { return element_row_bound() + form_row_bound(); }
+  /// The hexahedra's part of it (a tangent evaluation of every element) [N/mm].
+  Eigen::VectorXd element_row_bound() const;
+  /// The forms' part of it for their current couplings (cheap: contact candidates) [N/mm].
+  Eigen::VectorXd form_row_bound() const;
   /// Residual over all reduced dofs at the converged state: reactions at prescribed dofs [N].
   const Eigen::VectorXd& reactions() const { return reactions_; }
 

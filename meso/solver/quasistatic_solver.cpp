@@ -96,15 +96,18 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
 
   // Fictitious mass from the Gershgorin row bounds of the reduced tangent (active columns only:
   // a dependent node dof has one active term, its master's, with coefficient 1).
-  auto reduced_bound = [&] {
-    const Eigen::VectorXd b = model.stiffness_row_bound();
+  auto reduce = [&](const Eigen::VectorXd& b) {
     Eigen::VectorXd B = Eigen::VectorXd::Zero(nr);
     for (int n = 0; n < dofs.num_nodes(); ++n)
       for (int i = 0; i < 3; ++i)
         for (const DofTerm& t : dofs.terms(n, i)) B[t.reduced] += std::abs(t.coef) * b[3 * n + i];
     return B;
   };
-  const Eigen::VectorXd B = reduced_bound();
+  // The elements' part is a tangent evaluation (refreshed every mass_update_interval steps);
+  // the contact's part follows its candidates (refreshed at every search: a pair found between
+  // two element refreshes would otherwise run above the stable step until the next one).
+  Eigen::VectorXd element_rows = model.element_row_bound();
+  const Eigen::VectorXd B = reduce(element_rows + model.form_row_bound());
   Eigen::VectorXd m(na);
   // Node and direction of each active dof, for the predictor of the imposed motion.
   std::vector<int> node_of(na, -1), dir(na, -1);
@@ -197,16 +200,19 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       if (act[r] >= 0) dWaff += 0.5 * (r_full[r] + a.residual[r]) * daff[act[r]];
     W += dW, Waff += dWaff, Wabs += std::abs(dW) + std::abs(dWaff);
     model.commit(q1, a.residual, false);
-    if (n % opt.search_interval == 0) {
+    const bool searched = n % opt.search_interval == 0;
+    if (searched) {
       const auto t_s = Clock::now();
       model.update_forms();
       rep.contact_search_s += since(t_s);
     }
-    // The tangent stiffens (crushed sections, contact): raise the fictitious mass where the
-    // Gershgorin bound has outgrown it, keeping the kinetic energy of each dof.
-    if (opt.mass_update_interval > 0 && n % opt.mass_update_interval == 0) {
+    // The tangent stiffens (crushed sections, new contact pairs): raise the fictitious mass
+    // where the Gershgorin bound has outgrown it, keeping the kinetic energy of each dof.
+    const bool refresh = opt.mass_update_interval > 0 && n % opt.mass_update_interval == 0;
+    if (refresh || (opt.mass_update_interval > 0 && searched)) {
       const auto t_m = Clock::now();
-      const Eigen::VectorXd B1 = reduced_bound();
+      if (refresh) element_rows = model.element_row_bound();
+      const Eigen::VectorXd B1 = reduce(element_rows + model.form_row_bound());
       for (int r = 0; r < nr; ++r) {
         const int k = act[r];
         if (k < 0) continue;
@@ -248,7 +254,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       int k = 0;
       w.cwiseAbs().maxCoeff(&k);
       // Where the tangent outgrew the mass: Gershgorin bound now over the one at the start.
-      const Eigen::VectorXd B1 = reduced_bound();
+      const Eigen::VectorXd B1 = reduce(model.stiffness_row_bound());
       double growth = 0;
       int kg = 0;
       for (int r = 0; r < nr; ++r)
