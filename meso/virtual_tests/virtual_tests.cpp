@@ -380,11 +380,19 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
       z11[i * n + j] = std::max(v11, 0.0);
       z22[i * n + j] = std::max(v22, 0.0);
     }
+  // Below the rays (a yarn shorter than at rest, the other one stretched): linear extrapolation
+  // with the slope of the first interval; the yarn slackens to 0 and then resists compression
+  // at its crimp stiffness (a few % of the tensile one). Measured on the macro picture frame
+  // (100 mm, 20 mm mesh, coarse plain tables): clamped below, a yarn keeps T(0, eps) however
+  // much it shortens (no stiffness against the collapse of the net) and the run diverged at
+  // t = 0.23 s of 2 s; floored at 0 (slack, no compression) T11 loses its eps22 slope where T22
+  // keeps its eps11 slope, the pair does work round a closed path and the net blew up; linear,
+  // it runs to 60 deg with an energy balance of 2e-12.
   common::MaterialTables t;
-  t.t11_N = common::Table2D(0, d, n, 0, d, n, z11, common::Outside::clamp, common::Outside::linear,
-                            "meso T11");
-  t.t22_N = common::Table2D(0, d, n, 0, d, n, z22, common::Outside::clamp, common::Outside::linear,
-                            "meso T22");
+  t.t11_N = common::Table2D(0, d, n, 0, d, n, z11, common::Outside::linear,
+                            common::Outside::linear, "meso T11");
+  t.t22_N = common::Table2D(0, d, n, 0, d, n, z22, common::Outside::linear,
+                            common::Outside::linear, "meso T22");
   // Shear: resample the converged (gamma, C) points; C(0) = 0 by symmetry of the unloaded cell.
   std::vector<double> g = shear->gamma_rad, c = shear->couple_Nmm;
   // The forming solver needs C non-decreasing: before locking the couple is friction-level

@@ -162,9 +162,9 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
   for (int pass = 0; pass < 2; ++pass) {
     const std::string out = d + "/out" + std::to_string(pass);
     const int code = run("run " + d + "/pipeline.json -o " + out, err);
-    ASSERT_TRUE(code == 0 || (code == 3 && err.find("explicit solver diverged") != std::string::npos))
-        << code << ": " << err;
-    if (code == 3) std::printf("pass %d: forming stage failed (known): %s\n", pass, err.c_str());
+    // The picture frame with the meso tables runs to its end (it diverged while the tables
+    // were clamped below their grid: a shortened yarn kept its tension).
+    ASSERT_EQ(code, 0) << err;
     std::vector<fs::path> cached;
     for (const auto& e : fs::directory_iterator(d + "/cache")) cached.push_back(e.path());
     ASSERT_EQ(cached.size(), 1u);  // one hash, one table set
@@ -174,11 +174,9 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
     EXPECT_EQ(nlohmann::json::parse(in)["status"], "ok");
     if (pass == 0) stamp = fs::last_write_time(tables);
     else EXPECT_EQ(fs::last_write_time(tables), stamp);  // reused, not recomputed
-    if (code == 0) {
-      std::ifstream sin(out + "/summary.json");
-      const nlohmann::json s = nlohmann::json::parse(sin);
-      EXPECT_EQ(s["tables_reused"].get<bool>(), pass == 1);
-      EXPECT_TRUE(fs::exists(out + "/compare/compare.json"));
-    }
+    std::ifstream sin(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(sin);
+    EXPECT_EQ(s["tables_reused"].get<bool>(), pass == 1);
+    EXPECT_TRUE(fs::exists(out + "/compare/compare.json"));
   }
 }
