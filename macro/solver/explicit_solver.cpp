@@ -483,7 +483,11 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     compute_forces(output_now);
     // blow-up detection
     work_scale = std::max(work_scale, std::abs(W_ext));
-    const double energy = W_int + KE;
+    // |W_int|: a material that gives back energy it was not given (tables that are not the
+    // gradient of a potential, a yarn law pushed far outside its grid) drives W_int negative
+    // while KE grows by as much: their sum alone stayed small (a bias extension with meso tables
+    // reached KE = 1.4e27 mJ, W_int = -1.4e27 mJ unflagged).
+    const double energy = std::abs(W_int) + KE;
     if (!std::isfinite(energy) || !std::isfinite(W_ext) ||
         (energy > settings_.blowup_energy_ratio * work_scale && energy > 1e-6)) {
       std::size_t worst = 0;
@@ -498,12 +502,16 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
       int e_ctrl = -1;
       const double dc = critical_step(&e_ctrl);
       std::ostringstream os;
-      os << "explicit solver diverged at step " << step << ", t = " << t << " s: internal + kinetic energy "
-         << energy << " mJ against " << work_scale << " mJ of work put in (limit x" << settings_.blowup_energy_ratio
+      os << "explicit solver diverged at step " << step << ", t = " << t << " s: |internal| + kinetic energy "
+         << energy << " mJ (internal " << W_int << " mJ) against " << work_scale << " mJ of work put in (limit x" << settings_.blowup_energy_ratio
          << "); fastest node " << worst << " at (" << x_[worst].x << ", " << x_[worst].y << ", " << x_[worst].z
          << ") mm, speed " << std::sqrt(vmax) << " mm/s; time step " << dt << " s against a critical step of " << dc
          << " s (element " << e_ctrl << "), factor " << settings_.time_step_factor
-         << ". Lower solver.time_step_factor (<= 0.9) or add mass scaling.";
+         << (W_int < -0.5 * KE && W_int < 0
+                 ? ". The internal energy is negative: the material gave back more work than it took "
+                   "(tension tables whose T11 and T22 are not the slopes of one potential, or far "
+                   "outside their grid)."
+                 : ". Lower solver.time_step_factor (<= 0.9) or add mass scaling.");
       throw common::NumericalError(os.str());
     }
     // balance and kinetic/internal ratios are judged at the end against the run's own energy
