@@ -5,8 +5,10 @@
 /// return map on the tangential force (a stick stiffness, then slip at mu p).
 /// Candidate pairs (slave node, master quad, periodic image) come from an axis-aligned bounding
 /// volume tree of the master faces in the current configuration, rebuilt after every
-/// converged increment (large sliding). Within an increment the closest candidate face is
-/// chosen at every evaluation (bilinear projection).
+/// converged increment (large sliding). At every evaluation each master body (yarn and periodic
+/// image) gives the node one gap from its candidate faces (bilinear projection): the smallest
+/// non-negative one when a face sees the node in front, else the shallowest penetration; the
+/// most engaged body is the contact.
 /// Tangent: normal part k J^T n n^T J, friction part consistent with the return map (hence
 /// unsymmetric); the curvature terms (order p / face size, p the penetration) are left out.
 /// Units mm, N.
