@@ -137,6 +137,47 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
   return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
 }
 
+bool YarnContact::edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
+                           double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
+                           Eigen::Vector3d& edge) {
+  // The edges of a bilinear face are straight: edge k runs from node k to node k+1, and its
+  // parameter t in [0, 1] maps to the local coordinates below.
+  double best = 1e300, t_best = 0;
+  int k_best = -1;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d e = x[(k + 1) % 4] - x[k];
+    const double ee = e.squaredNorm();
+    const double t = ee > 0 ? std::clamp((p - x[k]).dot(e) / ee, 0.0, 1.0) : 0.0;
+    const double d2 = (p - x[k] - t * e).squaredNorm();
+    if (d2 < best) best = d2, t_best = t, k_best = k;
+  }
+  if (k_best < 0) return false;
+  const double t = t_best;
+  edge.setZero();
+  if (t > 0 && t < 1) edge = (x[(k_best + 1) % 4] - x[k_best]).normalized();
+  switch (k_best) {
+    case 0: xi = {-1 + 2 * t, -1}; break;
+    case 1: xi = {1, -1 + 2 * t}; break;
+    case 2: xi = {1 - 2 * t, 1}; break;
+    default: xi = {-1, 1 - 2 * t}; break;
+  }
+  const double a = xi[0], b = xi[1];
+  const Eigen::Vector4d Na(-0.25 * (1 - b), 0.25 * (1 - b), 0.25 * (1 + b), -0.25 * (1 + b));
+  const Eigen::Vector4d Nb(-0.25 * (1 - a), -0.25 * (1 + a), 0.25 * (1 + a), 0.25 * (1 - a));
+  const Eigen::Vector4d N = shape(xi);
+  Eigen::Vector3d q = Eigen::Vector3d::Zero(), ta = q, tb = q;
+  for (int j = 0; j < 4; ++j) q += N[j] * x[j], ta += Na[j] * x[j], tb += Nb[j] * x[j];
+  Eigen::Vector3d n_face = ta.cross(tb);
+  if (!(n_face.norm() > 0)) return false;
+  n_face.normalize();
+  const Eigen::Vector3d d = p - q;
+  if (!(d.dot(n_face) > 0)) return false;  // behind the face: not an outside point of it
+  gap = d.norm();
+  normal = gap > 1e-12 * std::sqrt(ta.squaredNorm() + tb.squaredNorm()) ? Eigen::Vector3d(d / gap)
+                                                                          : n_face;
+  return true;
+}
+
 YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
     : settings_(s), X_(mesh.nodes), Lx_(mesh.cell_x_mm), Ly_(mesh.cell_y_mm),
       num_nodes_(static_cast<int>(mesh.nodes.size())) {
@@ -235,11 +276,9 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
     if (settings_.stress_free_start) {
       const double g_start = settings_.start_gap_fraction * settings_.ramp_mm;
       for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
-        double g;
-        Eigen::Vector2d xi;
-        Eigen::Vector3d nrm;
-        if (closest(s, u, cx, cy, g, xi, nrm) >= 0 && g < g_start) {
-          offset_[s] = g_start - g;
+        const Hit hit = closest(s, u, cx, cy);
+        if (hit.candidate >= 0 && hit.gap < g_start) {
+          offset_[s] = g_start - hit.gap;
           ++report_.adjusted;
           report_.max_offset_mm = std::max(report_.max_offset_mm, offset_[s]);
         }
@@ -249,26 +288,25 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   return true;
 }
 
-int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
-                         const Eigen::Vector3d& cy, double& best_gap, Eigen::Vector2d& best_xi,
-                         Eigen::Vector3d& best_n) const {
+YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
+                                      const Eigen::Vector3d& cy) const {
   const int ns = slaves_[s].node;
   const Eigen::Vector3d p = X_[ns] + u.segment<3>(3 * ns);
   const double off = offset_.empty() ? 0.0 : offset_[s];
-  // Per master body (yarn and periodic image): the node is outside when any face in front of it
-  // sees it (gap >= 0), and then the smallest such gap is the body's; it penetrates only when
-  // every projecting face of the body has it behind (gap < 0), and then the shallowest is the
-  // body's. The most engaged body wins. (The closest |gap| over all faces picks, next to a
-  // lens tip, the far face with the node behind its plane: a jump from +g to -g.)
+  // Per master body (yarn and periodic image): the closest point of its candidate faces, the
+  // gap signed by the side of that face the node is on (its signed distance). Each face offers
+  // its bilinear projection when that falls inside it; beyond its border, the closest point of
+  // its edges when the node is in front (continuous round a convex edge), else the projection
+  // with a 2 % tolerance (a node that penetrates next to the border of an open surface). The most
+  // engaged body wins. Without the edges, the nearest face next to a lens tip can be the far one
+  // with the node behind its plane: a jump from +g to -g.
   struct Body {
     int yarn, sx, sy;
-    int pos = -1, neg = -1;
-    double g_pos = 1e300, g_neg = -1e300;
-    Eigen::Vector2d xi_pos = Eigen::Vector2d::Zero(), xi_neg = Eigen::Vector2d::Zero();
-    Eigen::Vector3d n_pos = Eigen::Vector3d::Zero(), n_neg = Eigen::Vector3d::Zero();
+    Hit hit;
   };
   Body bodies[8];
   int nb = 0;
+  const double window = settings_.ramp_mm + settings_.search_margin_mm;
   for (int c = first_[s]; c < first_[s + 1]; ++c) {
     const Candidate& cd = candidates_[c];
     std::array<Eigen::Vector3d, 4> xm;
@@ -278,8 +316,9 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
       xm[k] = X_[n] + u.segment<3>(3 * n) + shift;
     }
     // Cheap rejection before the bilinear projection: the plane through the centroid with the
-    // normal of the diagonals gives the gap within the face's warp w, and a projection inside the
-    // face lies within the circumradius r (plus the 2 % edge tolerance) of the centroid.
+    // normal of the diagonals gives the gap within the face's warp w, and the closest point on
+    // the face lies within the circumradius r of the centroid, so a node farther than r + window
+    // in the plane cannot be within the window.
     const Eigen::Vector3d ctr = 0.25 * (xm[0] + xm[1] + xm[2] + xm[3]);
     Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);
     const double ndn = nd.norm();
@@ -290,45 +329,38 @@ int YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d&
         r2 = std::max(r2, (xm[k] - ctr).squaredNorm()), w = std::max(w, std::abs(nd.dot(xm[k] - ctr)));
       const Eigen::Vector3d d = p - ctr;
       const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
-      if (g_est - slack >= settings_.ramp_mm + settings_.search_margin_mm ||
-          g_est + slack < -settings_.max_depth_mm)
-        continue;
+      if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) continue;
       const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
-      if (inplane2 > 1.21 * r2 + slack * slack) continue;
+      const double reach = 1.1 * std::sqrt(r2) + std::max(window - g_est, 0.0) + slack;
+      if (inplane2 > reach * reach) continue;
     }
-    double g;
-    Eigen::Vector2d xi;
-    Eigen::Vector3d nrm;
-    if (!project(xm, p, g, xi, nrm)) continue;
-    const double ge = g + off;
-    if (ge >= settings_.ramp_mm + settings_.search_margin_mm || ge < -settings_.max_depth_mm)
-      continue;
+    Hit h;
+    h.candidate = c;
+    const bool inside = project(xm, p, h.gap, h.xi, h.normal);
+    // (1e-9: a node on a shared border, e.g. matching meshes, stays with the face projection.)
+    if (!inside || h.xi.cwiseAbs().maxCoeff() > 1 + 1e-9) {
+      Hit e = h;
+      if (edge_gap(xm, p, e.gap, e.xi, e.normal, e.edge))
+        e.on_border = true, h = e;
+      else if (!(inside && h.gap < 0))
+        continue;
+    }
+    const double ge = h.gap + off;
+    if (ge >= window || ge < -settings_.max_depth_mm) continue;
     const int yarn = faces_[cd.face].yarn;
     int b = 0;
     while (b < nb && !(bodies[b].yarn == yarn && bodies[b].sx == cd.sx && bodies[b].sy == cd.sy))
       ++b;
     if (b == nb) {
       if (nb == 8) continue;  // more bodies than a crossing can hold: keep the first ones
-      bodies[nb++] = Body{yarn, cd.sx, cd.sy};
+      bodies[nb++] = Body{yarn, cd.sx, cd.sy, Hit{}};
     }
-    Body& B = bodies[b];
-    if (ge >= 0 && ge < B.g_pos) B.pos = c, B.g_pos = ge, B.xi_pos = xi, B.n_pos = nrm;
-    if (ge < 0 && ge > B.g_neg) B.neg = c, B.g_neg = ge, B.xi_neg = xi, B.n_neg = nrm;
+    Hit& B = bodies[b].hit;
+    if (B.candidate < 0 || std::abs(h.gap) < std::abs(B.gap)) B = h;
   }
-  int best = -1;
-  double best_ge = 1e300;
-  for (int b = 0; b < nb; ++b) {
-    const Body& B = bodies[b];
-    const bool outside = B.pos >= 0;
-    const double ge = outside ? B.g_pos : B.g_neg;
-    if (ge < best_ge) {
-      best_ge = ge;
-      best = outside ? B.pos : B.neg;
-      best_gap = ge - off;
-      best_xi = outside ? B.xi_pos : B.xi_neg;
-      best_n = outside ? B.n_pos : B.n_neg;
-    }
-  }
+  Hit best;
+  for (int b = 0; b < nb; ++b)
+    if (best.candidate < 0 || bodies[b].hit.gap < best.gap) best = bodies[b].hit;
   return best;
 }
 
@@ -345,15 +377,12 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     const PointState& old = state_[s];
     st = PointState{};
     const int ns = slaves_[s].node;
-    double best_gap = 0;
-    Eigen::Vector2d best_xi;
-    Eigen::Vector3d best_n;
-    const int best = closest(s, u1, cx1, cy1, best_gap, best_xi, best_n);
-    if (best < 0) continue;
-    best_gap += offset_[s];
+    const Hit hit = closest(s, u1, cx1, cy1);
+    if (hit.candidate < 0) continue;
+    const double best_gap = hit.gap + offset_[s];
     if (best_gap >= delta) continue;
-    const Candidate& cd = candidates_[best];
-    const Eigen::Vector4d N = shape(best_xi);
+    const Candidate& cd = candidates_[hit.candidate];
+    const Eigen::Vector4d N = shape(hit.xi);
     // Generalized dofs of the pair and J = dr/dx, r = x_s - sum N_a x_a - shift.
     std::vector<int> dofs;
     for (int i = 0; i < 3; ++i) dofs.push_back(3 * ns + i);
@@ -387,7 +416,7 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     const double kt = settings_.tangential_ratio * kn;
     double pn, dpn, wn;
     normal_law(kn, delta, best_gap, pn, dpn, wn);
-    const Eigen::Vector3d& n = best_n;
+    const Eigen::Vector3d& n = hit.normal;
     const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
     const Eigen::Vector3d t_tr = P * old.t - kt * (P * dr);
     const double tn = t_tr.norm();
@@ -395,7 +424,7 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     Eigen::Matrix3d dt_dr = -kt * P;  // dt/dr for stick
     Eigen::RowVector3d dp_dr = dpn * n.transpose();
     Eigen::Vector3d dt_dp = Eigen::Vector3d::Zero();
-    if (tn > mu * pn) {  // slip: return to the cone
+    if (tn > mu * pn || mu * pn == 0) {  // slip: return to the cone (no cone: no stick)
       const Eigen::Vector3d d = tn > 0 ? Eigen::Vector3d(t_tr / tn) : Eigen::Vector3d::Zero();
       t = mu * pn * d;
       dt_dr = (mu * pn / std::max(tn, 1e-300)) * (Eigen::Matrix3d::Identity() - d * d.transpose()) *
@@ -414,7 +443,12 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     const Eigen::VectorXd fe = -J.transpose() * F;
     for (int k = 0; k < nd; ++k) f[dofs[k]] += fe[k];
     if (tangent) {
-      const Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
+      Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
+      // On a border edge the normal is (x_s - q) / g and turns with the slave (q slides along
+      // the edge, or stays at a corner): p dn/dr = p (I - n n^T - e e^T) / g.
+      if (hit.on_border && hit.gap > 1e-12)
+        dF += (pn / hit.gap) * (Eigen::Matrix3d::Identity() - n * n.transpose() -
+                                hit.edge * hit.edge.transpose());
       const Eigen::MatrixXd Ke = -J.transpose() * dF * J;
       for (int a = 0; a < nd; ++a)
         for (int b = 0; b < nd; ++b)

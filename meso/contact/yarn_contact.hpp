@@ -6,9 +6,12 @@
 /// Candidate pairs (slave node, master quad, periodic image) come from an axis-aligned bounding
 /// volume tree of the master faces in the current configuration, rebuilt after every
 /// converged increment (large sliding). At every evaluation each master body (yarn and periodic
-/// image) gives the node one gap from its candidate faces (bilinear projection): the smallest
-/// non-negative one when a face sees the node in front, else the shallowest penetration; the
-/// most engaged body is the contact.
+/// image) gives the node one gap from its candidate faces: the smallest non-negative one when a
+/// face sees the node in front, else the shallowest penetration; the most engaged body is the
+/// contact. In front of a face, the gap is the distance to its closest point: the bilinear
+/// projection inside the face, the closest point of its border edges beyond it, so the gap (and
+/// the penalty energy) stays continuous when a node slides round a convex edge such as a lens
+/// tip; behind a face, the projection (with a 2 % tolerance past the border) gives the depth.
 /// Tangent: normal part k J^T n n^T J, friction part consistent with the return map (hence
 /// unsymmetric); the curvature terms (order p / face size, p the penetration) are left out.
 /// Units mm, N.
@@ -78,6 +81,14 @@ class YarnContact : public ExtraForm {
   /// the local coordinates; for tests. Returns false when the projection falls outside.
   static bool project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                       double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal);
+  /// Distance of a point p in front of a master face (on the side of its outward normal at the
+  /// closest boundary point) to the face's boundary edges [mm], with the closest point's local
+  /// coordinates and the unit direction from it to p. Returns false when p is behind the face.
+  /// edge: the unit direction of the edge when the closest point lies inside it, zero at a
+  /// corner.
+  static bool edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
+                       double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
+                       Eigen::Vector3d& edge);
 
  private:
   struct Face {
@@ -91,11 +102,20 @@ class YarnContact : public ExtraForm {
   struct Candidate {
     int slave, face, sx, sy;
   };
-  /// Closest candidate face (smallest |gap| with the offset) of slave s at (u, shift vectors
-  /// cx, cy) whose projection falls inside and whose gap is within the window; -1 if none.
-  int closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
-              const Eigen::Vector3d& cy, double& gap, Eigen::Vector2d& xi,
-              Eigen::Vector3d& normal) const;
+  /// Closest point of a slave on a master face.
+  struct Hit {
+    int candidate = -1;
+    double gap = 0;  ///< signed distance without the offset [mm]
+    Eigen::Vector2d xi = Eigen::Vector2d::Zero();
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< unit, from the closest point to the slave
+    bool on_border = false;  ///< on the face's border edges (normal turns with the slave)
+    Eigen::Vector3d edge = Eigen::Vector3d::Zero();  ///< on_border: unit edge, zero at a corner
+  };
+  /// The contact of slave s at (u, shift vectors cx, cy): the hit of the most engaged master
+  /// body (rule in the class comment) whose gap with the offset is within the window;
+  /// candidate -1 if none.
+  Hit closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
+              const Eigen::Vector3d& cy) const;
   struct PointState {
     Eigen::Vector3d t = Eigen::Vector3d::Zero();  ///< tangential force on the slave [N]
     Eigen::Vector3d F = Eigen::Vector3d::Zero();  ///< total contact force on the slave [N]

@@ -235,3 +235,97 @@ TEST(SlidingBlocks, FrictionForceIsMuNAndEnergyBalances) {
   EXPECT_GT(rep.dissipation_mJ, 0.5 * work);  // sliding dominates the work
   EXPECT_NEAR(work, stored + rep.dissipation_mJ, 0.02 * work);
 }
+
+/// A slave point carried round the tip of a lens-shaped master (two faces meeting at a convex
+/// ridge) inside the penalty ramp, friction off: the gap is the distance to the closest point of
+/// the master surface (the ridge itself between the two faces' normals), so the penalty energy
+/// is continuous and the contact forces are its gradient: on the closed path the energy comes
+/// back to its start and equals the start plus the work of the forces at every point. A gap
+/// that drops when the projection leaves a face (node-to-face only) breaks both.
+TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
+  HexMesh mesh;
+  // Master: upper face A (outward normal (0.3, 0, 1)) and lower face B ((0.3, 0, -1)), ridge x = 0.
+  mesh.nodes = {{-1, -1, 0.3}, {0, -1, 0}, {0, 1, 0}, {-1, 1, 0.3}, {-1, -1, -0.3}, {-1, 1, -0.3}};
+  const double h = 1e-3;  // slave: a tiny quad (4 slave nodes of area h^2 / 4) at the path point
+  const Eigen::Vector3d corner[4] = {{0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
+  for (int k = 0; k < 4; ++k) mesh.nodes.push_back(corner[k]);
+  mesh.yarn_surface = {{{{0, 1, 2, 3}, 0}, {{1, 4, 5, 2}, 1}}, {{{6, 7, 8, 9}, 2}}};
+  mesh.yarns = {{"tip", YarnFamily::warp}, {"slave", YarnFamily::weft}};
+  mesh.cell_x_mm = mesh.cell_y_mm = 10;
+  ContactSettings cs;
+  cs.penalty_N_mm3 = 1e4;
+  cs.ramp_mm = 0.1;
+  cs.friction = 0;
+  cs.periodic = false;
+  cs.two_pass = false;  // the slave yarn (index 1) against the tip (index 0)
+  cs.search_margin_mm = 0.3;
+  YarnContact contact(mesh, cs);
+  const int n = static_cast<int>(mesh.nodes.size());
+  const DriverH H = DriverH::Zero();
+  const double rho = 0.05, y0 = 0.1;  // radius of the path round the ridge, its y
+  auto place = [&](double phi) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * n);
+    const Eigen::Vector3d c(rho * std::cos(phi), y0, rho * std::sin(phi));
+    for (int k = 0; k < 4; ++k) u.segment<3>(3 * (6 + k)) = c;
+    return u;
+  };
+  const double phi0 = 115 * M_PI / 180;  // above face A: its normal is at 73.3 deg
+  const int steps = 4000;
+  Eigen::VectorXd u_old = place(phi0), f_old = Eigen::VectorXd::Zero(3 * n + 6);
+  std::vector<Eigen::Triplet<double>> K;
+  contact.update(u_old, H);
+  const double E0 = contact.evaluate(u_old, H, u_old, H, false, f_old, K);
+  contact.commit();
+  double work = 0, worst = 0, E = E0, E_ridge = 0, E_max = E0;
+  for (int i = 1; i <= steps; ++i) {
+    // down round the tip to below face B, and back
+    const double s = i <= steps / 2 ? double(i) / (steps / 2) : 2 - double(i) / (steps / 2);
+    const double phi = phi0 * (1 - 2 * s);
+    const Eigen::VectorXd u = place(phi);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
+    contact.update(u, H);
+    E = contact.evaluate(u_old, H, u, H, false, f, K);
+    contact.commit();
+    work += 0.5 * (f + f_old).head(3 * n).dot(u - u_old);
+    worst = std::max(worst, std::abs(E - E0 - work));
+    E_max = std::max(E_max, E);
+    if (i == steps / 4) E_ridge = E;  // phi = 0: straight out of the ridge
+    u_old = u, f_old = f;
+  }
+  // On the ridge the gap of slave node k is rho + its x: energy sum k a (delta - g)^3 / (6 delta).
+  const double ka = cs.penalty_N_mm3 * h * h / 4;
+  double E_exact = 0;
+  for (const Eigen::Vector3d& c : corner)
+    E_exact += ka * std::pow(cs.ramp_mm - rho - c.x(), 3) / (6 * cs.ramp_mm);
+  std::printf("  E start %.6e, on the ridge %.6e (exact %.6e), end %.6e mJ; worst |E - E0 - W| "
+              "%.3e mJ\n", E0, E_ridge, E_exact, E, worst);
+  EXPECT_GT(E0, 0.3 * E_max);  // the path stays in contact over the faces, not only the ridge
+  EXPECT_NEAR(E_ridge, E_exact, 1e-3 * E_exact);
+  EXPECT_NEAR(E, E0, 1e-9 * E_max);
+  EXPECT_LT(worst, 1e-4 * E_max);
+
+  // Tangent off the ridge (the normal turns with the slave) against central differences of f,
+  // on the slave's own rows (the masters' rows leave out the slide of the closest point along
+  // the ridge, of order p / face size, as documented).
+  const Eigen::VectorXd u = place(0.3);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
+  K.clear();
+  contact.update(u, H);
+  contact.evaluate(u, H, u, H, true, f, K);
+  Eigen::SparseMatrix<double> Ks(3 * n + 6, 3 * n + 6);
+  Ks.setFromTriplets(K.begin(), K.end());
+  const Eigen::MatrixXd Kd(Ks);
+  double err = 0, scale = 0;
+  for (int j = 3 * 6; j < 3 * 7; ++j) {  // the dofs of slave node 6
+    const double eps = 1e-7;
+    Eigen::VectorXd up = u, um = u, fp = Eigen::VectorXd::Zero(3 * n + 6), fm = fp;
+    up[j] += eps, um[j] -= eps;
+    contact.evaluate(u, H, up, H, false, fp, K);
+    contact.evaluate(u, H, um, H, false, fm, K);
+    const Eigen::VectorXd col = (fp - fm) / (2 * eps);
+    err = std::max(err, (col - Kd.col(j)).segment<3>(3 * 6).cwiseAbs().maxCoeff());
+    scale = std::max(scale, col.segment<3>(3 * 6).cwiseAbs().maxCoeff());
+  }
+  std::printf("  tangent vs central differences: max error %.3e of %.3e N/mm\n", err, scale);
+  EXPECT_LT(err, 1e-5 * scale);
+}
