@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <string>
 
@@ -112,8 +113,12 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
     tb.setZero();
     for (int k = 0; k < 4; ++k) xm += N[k] * x[k], ta += Na[k] * x[k], tb += Nb[k] * x[k];
   };
+  // Gauss-Newton for the foot point. On a warped face seen from afar it may not settle in a
+  // few iterations: an unsettled xi is no projection (it once gave a node 0.34 mm from a face
+  // a "gap" of -0.03 mm, a penetration out of nothing).
   xi.setZero();
-  for (int it = 0; it < 8; ++it) {
+  bool settled = false;
+  for (int it = 0; it < 20 && !settled; ++it) {
     surface_at(xi);
     const Eigen::Vector3d d = p - xm;
     Eigen::Matrix2d A;
@@ -121,10 +126,11 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
     const Eigen::Vector2d rhs(ta.dot(d), tb.dot(d));
     const Eigen::Vector2d step = A.ldlt().solve(rhs);
     if (!step.allFinite()) return false;
-    xi += step;
-    xi = xi.cwiseMax(-3.0).cwiseMin(3.0);
-    if (step.norm() < 1e-12) break;
+    const Eigen::Vector2d next = (xi + step).cwiseMax(-3.0).cwiseMin(3.0);
+    settled = (next - xi).norm() < 1e-10;
+    xi = next;
   }
+  if (!settled) return false;
   surface_at(xi);
   normal = ta.cross(tb);
   const double nn = normal.norm();
@@ -139,7 +145,7 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
 
 bool YarnContact::edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                            double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
-                           Eigen::Vector3d& edge) {
+                           Eigen::Vector3d& edge, std::array<int, 2>& edges) {
   // The edges of a bilinear face are straight: edge k runs from node k to node k+1, and its
   // parameter t in [0, 1] maps to the local coordinates below.
   double best = 1e300, t_best = 0;
@@ -154,7 +160,11 @@ bool YarnContact::edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen:
   if (k_best < 0) return false;
   const double t = t_best;
   edge.setZero();
-  if (t > 0 && t < 1) edge = (x[(k_best + 1) % 4] - x[k_best]).normalized();
+  edges = {k_best, -1};
+  if (t > 0 && t < 1)
+    edge = (x[(k_best + 1) % 4] - x[k_best]).normalized();
+  else  // a corner: node k_best (t = 0, also on edge k_best - 1) or k_best + 1 (edge k_best + 1)
+    edges[1] = t == 0 ? (k_best + 3) % 4 : (k_best + 1) % 4;
   switch (k_best) {
     case 0: xi = {-1 + 2 * t, -1}; break;
     case 1: xi = {1, -1 + 2 * t}; break;
@@ -171,10 +181,12 @@ bool YarnContact::edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen:
   if (!(n_face.norm() > 0)) return false;
   n_face.normalize();
   const Eigen::Vector3d d = p - q;
-  if (!(d.dot(n_face) > 0)) return false;  // behind the face: not an outside point of it
-  gap = d.norm();
-  normal = gap > 1e-12 * std::sqrt(ta.squaredNorm() + tb.squaredNorm()) ? Eigen::Vector3d(d / gap)
-                                                                          : n_face;
+  const double side = d.dot(n_face) > 0 ? 1.0 : -1.0;  // in front of the face, or behind it
+  const double dist = d.norm();
+  gap = side * dist;
+  normal = dist > 1e-12 * std::sqrt(ta.squaredNorm() + tb.squaredNorm())
+               ? Eigen::Vector3d(side * d / dist)
+               : n_face;
   return true;
 }
 
@@ -196,7 +208,7 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
   int edges = 0;
   for (int y = 0; y < static_cast<int>(mesh.yarn_surface.size()); ++y)
     for (const SurfaceQuad& q : mesh.yarn_surface[y]) {
-      faces_.push_back({q.nodes, y});
+      faces_.push_back({q.nodes, y, {}, {-1, -1, -1, -1}});
       const Eigen::Vector3d &a = X_[q.nodes[0]], &b = X_[q.nodes[1]], &c = X_[q.nodes[2]],
                             &d = X_[q.nodes[3]];
       const double A = 0.5 * (c - a).cross(d - b).norm();
@@ -209,6 +221,25 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
     }
   for (int n = 0; n < static_cast<int>(area.size()); ++n)
     if (area[n] > 0) slaves_.push_back({n, yarn_of[n], area[n]});
+  // Neighbours across each edge (the other face of the same yarn on it), and free border edges:
+  // on no other face and not on the cell's cut (where the yarn continues in its image).
+  std::vector<char> on_cut(mesh.nodes.size(), 0);
+  for (const PeriodicPair& pp : mesh.periodic) on_cut[pp.node] = on_cut[pp.image] = 1;
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  auto key = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+  for (int i = 0; i < static_cast<int>(faces_.size()); ++i)
+    for (int k = 0; k < 4; ++k)
+      edge_faces[key(faces_[i].nodes[k], faces_[i].nodes[(k + 1) % 4])].push_back(i);
+  for (int i = 0; i < static_cast<int>(faces_.size()); ++i)
+    for (int k = 0; k < 4; ++k) {
+      Face& f = faces_[i];
+      const int a = f.nodes[k], b = f.nodes[(k + 1) % 4];
+      const std::vector<int>& on = edge_faces[key(a, b)];
+      f.neighbour[k] = -1;
+      for (int j : on)
+        if (j != i && faces_[j].yarn == f.yarn) f.neighbour[k] = j;
+      f.free_edge[k] = f.neighbour[k] < 0 && !(on_cut[a] && on_cut[b]);
+    }
   if (settings_.search_margin_mm < 0) settings_.search_margin_mm = edge_sum / std::max(edges, 1);
   if (settings_.max_depth_mm < 0) settings_.max_depth_mm = 0.25 * settings_.search_margin_mm;
   state_.assign(slaves_.size(), {});
@@ -288,21 +319,32 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   return true;
 }
 
+Eigen::Vector3d YarnContact::face_normal(int face, const Eigen::VectorXd& u) const {
+  const auto x = [&](int k) {
+    const int n = faces_[face].nodes[k];
+    return Eigen::Vector3d(X_[n] + u.segment<3>(3 * n));
+  };
+  const Eigen::Vector3d nd = (x(2) - x(0)).cross(x(3) - x(1));
+  const double nn = nd.norm();
+  return nn > 0 ? Eigen::Vector3d(nd / nn) : Eigen::Vector3d::Zero();
+}
+
 YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
                                       const Eigen::Vector3d& cy) const {
   const int ns = slaves_[s].node;
   const Eigen::Vector3d p = X_[ns] + u.segment<3>(3 * ns);
   const double off = offset_.empty() ? 0.0 : offset_[s];
-  // Per master body (yarn and periodic image): the closest point of its candidate faces, the
-  // gap signed by the side of that face the node is on (its signed distance). Each face offers
-  // its bilinear projection when that falls inside it; beyond its border, the closest point of
-  // its edges when the node is in front (continuous round a convex edge), else the projection
-  // with a 2 % tolerance (a node that penetrates next to the border of an open surface). The most
-  // engaged body wins. Without the edges, the nearest face next to a lens tip can be the far one
-  // with the node behind its plane: a jump from +g to -g.
+  // Per master body (a yarn with its periodic images: one tube, whose faces continue across the
+  // cell's border into the next image): the nearest of the faces' projections and of the edge
+  // points in front; below a valley (no face projects the node), the nearest edge point behind
+  // when it is nearer than those. Rule and reasons in the class comment.
   struct Body {
-    int yarn, sx, sy;
-    Hit hit;
+    int yarn;
+    Hit hit;              ///< nearest of the projections and the edges in front
+    Hit valley;           ///< nearest edge point behind, on an edge the body continues across
+    double blocked = 1e300;  ///< nearest edge point behind a free border edge (side unknown)
+    double front = 1e300;    ///< nearest point in front of a face, inside the window or not
+    bool projected = false;  ///< some face projects the node (inside it)
   };
   Body bodies[8];
   int nb = 0;
@@ -331,36 +373,80 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
       const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
       if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) continue;
       const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
-      const double reach = 1.1 * std::sqrt(r2) + std::max(window - g_est, 0.0) + slack;
+      const double reach = 1.1 * std::sqrt(r2) + window + slack;
       if (inplane2 > reach * reach) continue;
     }
     Hit h;
     h.candidate = c;
     const bool inside = project(xm, p, h.gap, h.xi, h.normal);
-    // (1e-9: a node on a shared border, e.g. matching meshes, stays with the face projection.)
-    if (!inside || h.xi.cwiseAbs().maxCoeff() > 1 + 1e-9) {
-      Hit e = h;
-      if (edge_gap(xm, p, e.gap, e.xi, e.normal, e.edge))
-        e.on_border = true, h = e;
-      else if (!(inside && h.gap < 0))
-        continue;
-    }
-    const double ge = h.gap + off;
-    if (ge >= window || ge < -settings_.max_depth_mm) continue;
     const int yarn = faces_[cd.face].yarn;
     int b = 0;
-    while (b < nb && !(bodies[b].yarn == yarn && bodies[b].sx == cd.sx && bodies[b].sy == cd.sy))
-      ++b;
+    while (b < nb && bodies[b].yarn != yarn) ++b;
     if (b == nb) {
-      if (nb == 8) continue;  // more bodies than a crossing can hold: keep the first ones
-      bodies[nb++] = Body{yarn, cd.sx, cd.sy, Hit{}};
+      if (nb == 8) continue;  // more yarns than a crossing can hold: keep the first ones
+      bodies[nb++] = Body{yarn, Hit{}, Hit{}};
     }
-    Hit& B = bodies[b].hit;
-    if (B.candidate < 0 || std::abs(h.gap) < std::abs(B.gap)) B = h;
+    Body& B = bodies[b];
+    // (1e-9: a node on a shared border, e.g. matching meshes, stays with the face projection.)
+    const bool strictly = inside && h.xi.cwiseAbs().maxCoeff() <= 1 + 1e-9;
+    B.projected = B.projected || strictly;
+    if (!strictly) {
+      Hit e = h;
+      std::array<int, 2> ek;
+      const Face& F = faces_[cd.face];
+      if (edge_gap(xm, p, e.gap, e.xi, e.normal, e.edge, ek)) {
+        e.on_border = true;
+        // The side of an edge point: the sum of the normals of the faces that meet there (the
+        // face's own plane alone puts a point outside a convex edge behind the other face, and
+        // one inside a concave edge in front of it).
+        Eigen::Vector3d nsum = face_normal(cd.face, u);
+        for (int k : ek)
+          if (k >= 0 && F.neighbour[k] >= 0) nsum += face_normal(F.neighbour[k], u);
+        const double d = std::abs(e.gap);
+        if (d > 0) {
+          const Eigen::Vector3d r = (e.gap > 0 ? 1.0 : -1.0) * d * e.normal;  // p - q
+          const double side = r.dot(nsum) > 0 ? 1.0 : -1.0;
+          e.gap = side * d;
+          e.normal = side * r / d;
+        }
+        if (e.gap >= 0) {
+          h = e;  // in front beyond the border: the closest edge point
+          B.front = std::min(B.front, e.gap);
+        } else {
+          // Behind a free border (an open surface): the tolerant projection, else the point
+          // only blocks farther ones. Behind an edge the body continues across: the neighbour
+          // face projects the node, or it lies below a valley (then this edge point).
+          if (!(F.free_edge[ek[0]] || (ek[1] >= 0 && F.free_edge[ek[1]]))) {
+            if (B.valley.candidate < 0 || -e.gap < -B.valley.gap) B.valley = e;
+            continue;
+          }
+          if (!(inside && h.gap < 0)) {
+            B.blocked = std::min(B.blocked, -e.gap);
+            continue;
+          }
+        }
+      } else if (!(inside && h.gap < 0)) {
+        continue;
+      }
+    }
+    if (h.gap >= 0) B.front = std::min(B.front, h.gap);
+    const double ge = h.gap + off;
+    if (ge >= window || ge < -settings_.max_depth_mm) continue;
+    if (B.hit.candidate < 0 || std::abs(h.gap) < std::abs(B.hit.gap)) B.hit = h;
   }
   Hit best;
-  for (int b = 0; b < nb; ++b)
-    if (best.candidate < 0 || bodies[b].hit.gap < best.gap) best = bodies[b].hit;
+  for (int b = 0; b < nb; ++b) {
+    Body& B = bodies[b];
+    // Below a valley between two faces no face projects the node: then the nearest edge point
+    // behind, when it is nearer than any point in front (the same edge point seen from the two
+    // faces of a convex edge, one with the node behind, is outside) and than a free border
+    // (the node may be outside an open surface).
+    const double depth = -B.valley.gap;
+    if (!B.projected && B.valley.candidate >= 0 && depth < (1 - 1e-9) * B.front &&
+        depth < B.blocked && depth - off <= settings_.max_depth_mm)
+      B.hit = B.valley;
+    if (B.hit.candidate >= 0 && (best.candidate < 0 || B.hit.gap < best.gap)) best = B.hit;
+  }
   return best;
 }
 
@@ -444,9 +530,10 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     for (int k = 0; k < nd; ++k) f[dofs[k]] += fe[k];
     if (tangent) {
       Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
-      // On a border edge the normal is (x_s - q) / g and turns with the slave (q slides along
-      // the edge, or stays at a corner): p dn/dr = p (I - n n^T - e e^T) / g.
-      if (hit.on_border && hit.gap > 1e-12)
+      // On a border edge the normal is (x_s - q) / g (g signed: negative below a valley) and
+      // turns with the slave (q slides along the edge, or stays at a corner):
+      // p dn/dr = p (I - n n^T - e e^T) / g.
+      if (hit.on_border && std::abs(hit.gap) > 1e-12)
         dF += (pn / hit.gap) * (Eigen::Matrix3d::Identity() - n * n.transpose() -
                                 hit.edge * hit.edge.transpose());
       const Eigen::MatrixXd Ke = -J.transpose() * dF * J;

@@ -5,15 +5,19 @@
 /// return map on the tangential force (a stick stiffness, then slip at mu p).
 /// Candidate pairs (slave node, master quad, periodic image) come from an axis-aligned bounding
 /// volume tree of the master faces in the current configuration, rebuilt after every
-/// converged increment (large sliding). At every evaluation each master body (yarn and periodic
-/// image) gives the node one gap from its candidate faces: the smallest non-negative one when a
-/// face sees the node in front, else the shallowest penetration; the most engaged body is the
-/// contact. In front of a face, the gap is the distance to its closest point: the bilinear
-/// projection inside the face, the closest point of its border edges beyond it, so the gap (and
-/// the penalty energy) stays continuous when a node slides round a convex edge such as a lens
-/// tip; behind a face, the projection (with a 2 % tolerance past the border) gives the depth.
-/// Tangent: normal part k J^T n n^T J, friction part consistent with the return map (hence
-/// unsymmetric); the curvature terms (order p / face size, p the penetration) are left out.
+/// converged increment (large sliding). At every evaluation each master body (a yarn with its
+/// periodic images: one tube across the cell's border) gives the node its signed distance: the
+/// closest point of its candidate faces, on the side given by the normal there. Inside a face
+/// that is the bilinear projection; beyond its border, the closest point of its edges, whose
+/// side is taken from the normals of the faces meeting there (a face's own plane alone puts a
+/// point outside a convex edge behind the other face). So the gap, and the penalty energy, stay
+/// continuous when a node slides round a convex edge such as a lens tip, and when it sinks below
+/// a valley between two faces where no face projects it. Behind a free border edge (an open
+/// surface, as in the block tests) the projection with a 2 % tolerance past the border gives
+/// the depth. The most engaged body is the contact.
+/// Tangent: normal part k J^T n n^T J, on an edge the turning of the normal, friction part
+/// consistent with the return map (hence unsymmetric); the curvature terms (order p / face
+/// size, p the contact force) are left out.
 /// Units mm, N.
 #include <array>
 #include <vector>
@@ -78,23 +82,29 @@ class YarnContact : public ExtraForm {
   int num_slave_nodes() const { return static_cast<int>(slaves_.size()); }
 
   /// Normal gap of a point x to a master face (outward normal, bilinear projection) [mm], and
-  /// the local coordinates; for tests. Returns false when the projection falls outside.
+  /// the local coordinates; for tests. Returns false when the projection falls outside (or its
+  /// Gauss-Newton iteration does not settle).
   static bool project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                       double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal);
-  /// Distance of a point p in front of a master face (on the side of its outward normal at the
-  /// closest boundary point) to the face's boundary edges [mm], with the closest point's local
-  /// coordinates and the unit direction from it to p. Returns false when p is behind the face.
+  /// Signed distance of a point p to the border edges of a master face [mm]: positive in
+  /// front of the face (the side of its outward normal at the closest border point), negative
+  /// behind; the closest point's local coordinates, the unit normal n with gap = n . (p - q);
   /// edge: the unit direction of the edge when the closest point lies inside it, zero at a
-  /// corner.
+  /// corner; edges: the edge of the closest point (k: node k to k+1), and at a corner the other
+  /// edge there (else -1). False for a degenerate face.
   static bool edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                        double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
-                       Eigen::Vector3d& edge);
+                       Eigen::Vector3d& edge, std::array<int, 2>& edges);
 
  private:
   struct Face {
     std::array<int, 4> nodes;
     int yarn;
+    std::array<bool, 4> free_edge = {};  ///< edge k (node k to k+1) bounds an open surface
+    std::array<int, 4> neighbour = {-1, -1, -1, -1};  ///< face across edge k (same yarn), or -1
   };
+  /// Unit normal of a face from its diagonals at displacements u [-] (zero if degenerate).
+  Eigen::Vector3d face_normal(int face, const Eigen::VectorXd& u) const;
   struct Slave {
     int node, yarn;
     double area;  ///< tributary reference area [mm^2]

@@ -236,74 +236,74 @@ TEST(SlidingBlocks, FrictionForceIsMuNAndEnergyBalances) {
   EXPECT_NEAR(work, stored + rep.dissipation_mJ, 0.02 * work);
 }
 
-/// A slave point carried round the tip of a lens-shaped master (two faces meeting at a convex
-/// ridge) inside the penalty ramp, friction off: the gap is the distance to the closest point of
-/// the master surface (the ridge itself between the two faces' normals), so the penalty energy
-/// is continuous and the contact forces are its gradient: on the closed path the energy comes
-/// back to its start and equals the start plus the work of the forces at every point. A gap
-/// that drops when the projection leaves a face (node-to-face only) breaks both.
-TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
+namespace {
+/// Energies of a slave point carried at radius rho round the ridge x = z = 0 of two master faces
+/// (A: (-1, z 0.3) to the ridge, normal (0.3, 0, 1); B: below, normal (0.3, 0, -1)) from over A
+/// round to under B and back, friction off. valley: the faces reversed, so the master body is on
+/// the other side and the path runs inside it, under a concave edge where no face projects it.
+struct RidgeRun {
+  double E0 = 0, E_ridge = 0, E_end = 0, E_max = 0, worst = 0;  ///< [mJ]; worst |E - E0 - W|
+  double E_ridge_exact = 0, tangent_error = 0, tangent_scale = 0;
+};
+
+RidgeRun carry_round_ridge(bool valley, double rho, double ramp) {
   HexMesh mesh;
-  // Master: upper face A (outward normal (0.3, 0, 1)) and lower face B ((0.3, 0, -1)), ridge x = 0.
   mesh.nodes = {{-1, -1, 0.3}, {0, -1, 0}, {0, 1, 0}, {-1, 1, 0.3}, {-1, -1, -0.3}, {-1, 1, -0.3}};
   const double h = 1e-3;  // slave: a tiny quad (4 slave nodes of area h^2 / 4) at the path point
   const Eigen::Vector3d corner[4] = {{0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
   for (int k = 0; k < 4; ++k) mesh.nodes.push_back(corner[k]);
-  mesh.yarn_surface = {{{{0, 1, 2, 3}, 0}, {{1, 4, 5, 2}, 1}}, {{{6, 7, 8, 9}, 2}}};
-  mesh.yarns = {{"tip", YarnFamily::warp}, {"slave", YarnFamily::weft}};
+  if (valley)
+    mesh.yarn_surface = {{{{3, 2, 1, 0}, 0}, {{2, 5, 4, 1}, 1}}, {{{6, 7, 8, 9}, 2}}};
+  else
+    mesh.yarn_surface = {{{{0, 1, 2, 3}, 0}, {{1, 4, 5, 2}, 1}}, {{{6, 7, 8, 9}, 2}}};
+  mesh.yarns = {{"master", YarnFamily::warp}, {"slave", YarnFamily::weft}};
   mesh.cell_x_mm = mesh.cell_y_mm = 10;
   ContactSettings cs;
   cs.penalty_N_mm3 = 1e4;
-  cs.ramp_mm = 0.1;
+  cs.ramp_mm = ramp;
   cs.friction = 0;
   cs.periodic = false;
-  cs.two_pass = false;  // the slave yarn (index 1) against the tip (index 0)
+  cs.two_pass = false;  // the slave yarn (index 1) against the master (index 0)
   cs.search_margin_mm = 0.3;
   YarnContact contact(mesh, cs);
   const int n = static_cast<int>(mesh.nodes.size());
   const DriverH H = DriverH::Zero();
-  const double rho = 0.05, y0 = 0.1;  // radius of the path round the ridge, its y
+  const double y0 = 0.1;
   auto place = [&](double phi) {
     Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * n);
     const Eigen::Vector3d c(rho * std::cos(phi), y0, rho * std::sin(phi));
     for (int k = 0; k < 4; ++k) u.segment<3>(3 * (6 + k)) = c;
     return u;
   };
-  const double phi0 = 115 * M_PI / 180;  // above face A: its normal is at 73.3 deg
+  const double phi0 = 115 * M_PI / 180;  // over face A: its normal is at 73.3 deg
   const int steps = 4000;
   Eigen::VectorXd u_old = place(phi0), f_old = Eigen::VectorXd::Zero(3 * n + 6);
   std::vector<Eigen::Triplet<double>> K;
+  RidgeRun r;
   contact.update(u_old, H);
-  const double E0 = contact.evaluate(u_old, H, u_old, H, false, f_old, K);
+  r.E0 = r.E_max = contact.evaluate(u_old, H, u_old, H, false, f_old, K);
   contact.commit();
-  double work = 0, worst = 0, E = E0, E_ridge = 0, E_max = E0;
+  double work = 0;
   for (int i = 1; i <= steps; ++i) {
-    // down round the tip to below face B, and back
     const double s = i <= steps / 2 ? double(i) / (steps / 2) : 2 - double(i) / (steps / 2);
-    const double phi = phi0 * (1 - 2 * s);
-    const Eigen::VectorXd u = place(phi);
+    const Eigen::VectorXd u = place(phi0 * (1 - 2 * s));
     Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
     contact.update(u, H);
-    E = contact.evaluate(u_old, H, u, H, false, f, K);
+    r.E_end = contact.evaluate(u_old, H, u, H, false, f, K);
     contact.commit();
     work += 0.5 * (f + f_old).head(3 * n).dot(u - u_old);
-    worst = std::max(worst, std::abs(E - E0 - work));
-    E_max = std::max(E_max, E);
-    if (i == steps / 4) E_ridge = E;  // phi = 0: straight out of the ridge
+    r.worst = std::max(r.worst, std::abs(r.E_end - r.E0 - work));
+    r.E_max = std::max(r.E_max, r.E_end);
+    if (i == steps / 4) r.E_ridge = r.E_end;  // phi = 0: straight out of (or into) the ridge
     u_old = u, f_old = f;
   }
-  // On the ridge the gap of slave node k is rho + its x: energy sum k a (delta - g)^3 / (6 delta).
+  // At phi = 0 slave node k is rho + its x from the ridge: energy of the penalty law there.
   const double ka = cs.penalty_N_mm3 * h * h / 4;
-  double E_exact = 0;
-  for (const Eigen::Vector3d& c : corner)
-    E_exact += ka * std::pow(cs.ramp_mm - rho - c.x(), 3) / (6 * cs.ramp_mm);
-  std::printf("  E start %.6e, on the ridge %.6e (exact %.6e), end %.6e mJ; worst |E - E0 - W| "
-              "%.3e mJ\n", E0, E_ridge, E_exact, E, worst);
-  EXPECT_GT(E0, 0.3 * E_max);  // the path stays in contact over the faces, not only the ridge
-  EXPECT_NEAR(E_ridge, E_exact, 1e-3 * E_exact);
-  EXPECT_NEAR(E, E0, 1e-9 * E_max);
-  EXPECT_LT(worst, 1e-4 * E_max);
-
+  for (const Eigen::Vector3d& c : corner) {
+    const double g = valley ? -(rho + c.x()) : rho + c.x();
+    r.E_ridge_exact += g >= 0 ? ka * std::pow(ramp - g, 3) / (6 * ramp)
+                              : ka * (ramp * ramp / 6 + 0.5 * g * g - 0.5 * g * ramp);
+  }
   // Tangent off the ridge (the normal turns with the slave) against central differences of f,
   // on the slave's own rows (the masters' rows leave out the slide of the closest point along
   // the ridge, of order p / face size, as documented).
@@ -315,7 +315,6 @@ TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
   Eigen::SparseMatrix<double> Ks(3 * n + 6, 3 * n + 6);
   Ks.setFromTriplets(K.begin(), K.end());
   const Eigen::MatrixXd Kd(Ks);
-  double err = 0, scale = 0;
   for (int j = 3 * 6; j < 3 * 7; ++j) {  // the dofs of slave node 6
     const double eps = 1e-7;
     Eigen::VectorXd up = u, um = u, fp = Eigen::VectorXd::Zero(3 * n + 6), fm = fp;
@@ -323,9 +322,40 @@ TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
     contact.evaluate(u, H, up, H, false, fp, K);
     contact.evaluate(u, H, um, H, false, fm, K);
     const Eigen::VectorXd col = (fp - fm) / (2 * eps);
-    err = std::max(err, (col - Kd.col(j)).segment<3>(3 * 6).cwiseAbs().maxCoeff());
-    scale = std::max(scale, col.segment<3>(3 * 6).cwiseAbs().maxCoeff());
+    r.tangent_error =
+        std::max(r.tangent_error, (col - Kd.col(j)).segment<3>(3 * 6).cwiseAbs().maxCoeff());
+    r.tangent_scale = std::max(r.tangent_scale, col.segment<3>(3 * 6).cwiseAbs().maxCoeff());
   }
-  std::printf("  tangent vs central differences: max error %.3e of %.3e N/mm\n", err, scale);
-  EXPECT_LT(err, 1e-5 * scale);
+  std::printf("  %s: E start %.6e, at the ridge %.6e (exact %.6e), end %.6e mJ; worst "
+              "|E - E0 - W| %.3e mJ; slave tangent error %.3e of %.3e N/mm\n",
+              valley ? "inside, under a valley" : "outside, round a lens tip", r.E0, r.E_ridge,
+              r.E_ridge_exact, r.E_end, r.worst, r.tangent_error, r.tangent_scale);
+  return r;
+}
+
+void expect_continuous_and_conservative(const RidgeRun& r) {
+  EXPECT_GT(r.E0, 0.3 * r.E_max);  // the path is in contact over the faces, not only the ridge
+  EXPECT_NEAR(r.E_ridge, r.E_ridge_exact, 1e-3 * r.E_ridge_exact);
+  EXPECT_NEAR(r.E_end, r.E0, 1e-9 * r.E_max);
+  EXPECT_LT(r.worst, 1e-4 * r.E_max);
+  EXPECT_LT(r.tangent_error, 1e-5 * r.tangent_scale);
+}
+}  // namespace
+
+/// Outside a lens tip (two faces meeting at a convex ridge), inside the penalty ramp: the gap is
+/// the distance to the closest point of the master surface (the ridge itself between the two
+/// faces' normals), so the penalty energy is continuous and the contact forces are its gradient:
+/// on the closed path the energy comes back to its start and equals the start plus the work of
+/// the forces at every point. A gap that drops when the projection leaves a face (node-to-face
+/// only) breaks both.
+TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
+  expect_continuous_and_conservative(carry_round_ridge(false, 0.05, 0.1));
+}
+
+/// Inside a master body under a concave edge (a valley between two faces, where neither face
+/// projects the node): the depth is the distance to the edge, continuous with the faces' depths
+/// on both sides. Without it the node is not seen there (its energy drops to zero) and is found
+/// again deep inside when a face projects it.
+TEST(ContactUnderAValley, EnergyIsContinuousAndForcesConservative) {
+  expect_continuous_and_conservative(carry_round_ridge(true, 0.03, 0.01));
 }
