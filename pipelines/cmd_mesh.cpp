@@ -1,11 +1,11 @@
 /// `wovenform mesh WEAVE.json [-o DIR] [--density coarse|default|fine]`: unit-cell geometry and
 /// all-hexahedral periodic mesh; writes cell.msh, cell.inp, cell.json, cell.png in DIR.
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 
 #include "common/atomic_file.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/geometry/yarn_geometry.hpp"
 #include "meso/mesh/cell_io.hpp"
@@ -27,11 +27,11 @@ void add_mesh_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"coarse", "default", "fine"}));
   cmd->callback([opt, &global] {
     namespace wm = wovenform::meso;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = common::Clock::now();
     const auto spec = wm::with_density(wm::load_weave(opt->weave), opt->density);
     const auto cell = wm::mesh_cell(spec, opt->weave);
     const auto& [geometry, mesh, checks] = cell;
-    const double mesh_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double mesh_s = common::seconds_since(t0);
     std::filesystem::create_directories(opt->out);
     // The checks of the issue; a cell that fails them is reported in cell.json, never written.
     const bool ok = checks.min_scaled_jacobian > 0.2 && checks.min_gap_mm >= 0 &&
@@ -46,7 +46,7 @@ void add_mesh_command(CLI::App& app, const GlobalOptions& global) {
     j["input"] = opt->weave;
     j["density"] = opt->density;
     j["mesh_time_s"] = mesh_s;
-    j["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["wall_time_s"] = common::seconds_since(t0);
     common::write_text_atomic(opt->out + "/cell.json", j.dump(2) + "\n");
     if (!global.quiet)
       std::cout << "mesh: " << checks.nodes << " nodes, " << checks.hexahedra

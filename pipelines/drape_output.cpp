@@ -2,7 +2,6 @@
 #include "pipelines/compare/report.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include "common/csv.hpp"
 #include "common/errors.hpp"
 #include "common/png_image.hpp"
+#include "common/stopwatch.hpp"
 #include "common/table1d.hpp"
 #include "common/xdmf_writer.hpp"
 #include "pipelines/field_picture.hpp"
@@ -124,7 +124,7 @@ SceneDrape drape_scene(const macro::Scene& scene) {
     } catch (const common::NumericalError& e) {
       throw InputError(e.what());
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = common::Clock::now();
     if (dj.value("directions", std::string("blank")) == "shear_minimising") {
       r.rotation_rad = macro::shear_minimising_rotation(surf, spec);
       const Vec3 nrm = surf.at(start_on).normal;
@@ -133,7 +133,7 @@ SceneDrape drape_scene(const macro::Scene& scene) {
       spec.weft_dir = cs * f0 + sn * cross(nrm, f0);
     }
     r.net = macro::drape_fishnet(surf, spec);
-    r.drape_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.drape_time_s = common::seconds_since(t0);
   } catch (const InputError& e) {
     throw InputError(file + ": at /drape: " + e.what());
   }
@@ -290,7 +290,7 @@ DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& fo
 
 json run_drape(const std::string& scene_path, const std::string& out_dir,
                const std::string& compare_form_dir, bool quiet) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = common::Clock::now();
   const macro::Scene scene = macro::load_scene(scene_path);
   if (!compare_form_dir.empty() && !fs::exists(compare_form_dir + "/elements.csv"))
     throw InputError("--compare-form: " + compare_form_dir +
@@ -457,7 +457,7 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
           "<p><img src=\"locking_exceedance.png\" style=\"max-width:60%\" alt=\"locking exceedance\"></p>"}});
     s["files"].insert(s["files"].end(), {"drape_vs_form.json", "drape_vs_form.png", "report.html"});
   }
-  s["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s["wall_time_s"] = common::seconds_since(t0);
   common::write_text_atomic(out_dir + "/summary.json", s.dump(2) + "\n");
   return s;
 }

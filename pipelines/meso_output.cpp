@@ -1,6 +1,5 @@
 #include "pipelines/meso_output.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -11,6 +10,7 @@
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "common/table_file.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/mesh/cell_mesh.hpp"
@@ -66,13 +66,13 @@ std::string meso_input_hash(const std::string& weave_path, const MesoRunOptions&
 nlohmann::json run_meso(const std::string& weave_path, const std::string& out_dir,
                         const MesoRunOptions& o) {
   namespace wm = wovenform::meso;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = common::Clock::now();
   const nlohmann::json doc = weave_document(weave_path, o);
   const wm::WeaveSpec weave = wm::with_density(wm::weave_from_json(doc, weave_path), o.density);
   const wm::VirtualTestSpec spec = wm::virtual_tests_from_json(doc, weave_path);
   const wm::CellResult cell = wm::mesh_cell(weave, weave_path);
   const double mesh_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      common::seconds_since(t0);
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
     throw common::InputError(weave_path, "/mesh", "a cell that fails the mesh checks",
                              "a valid cell (run `wovenform mesh` for cell.json)");
@@ -167,7 +167,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   }
   summary["status"] = failed.empty() && table_error.empty() ? "ok" : "failed_cases";
   summary["wall_time_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      common::seconds_since(t0);
   common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");
   if (!o.quiet)
     std::cout << "meso: " << cases.size() << " load cases, " << failed.size() << " failed, "

@@ -1,12 +1,12 @@
 #include "pipelines/run_pipeline.hpp"
 
-#include <chrono>
 #include <filesystem>
 #include <iostream>
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "common/table_file.hpp"
 #include "pipelines/compare/report.hpp"
 #include "pipelines/form_output.hpp"
@@ -17,11 +17,9 @@ namespace fs = std::filesystem;
 
 nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string& out_dir,
                             int threads, bool quiet) {
-  using Clock = std::chrono::steady_clock;
+  using common::Clock;
+  using common::seconds_since;
   const auto t0 = Clock::now();
-  auto since = [](Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-  };
   const nlohmann::json p =
       common::load_validated(pipeline_path, common::schema_dir() + "/pipeline.schema.json");
   const fs::path base = fs::absolute(pipeline_path).parent_path();
@@ -56,7 +54,7 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
     reused = s.value("status", "") == "ok" && s.value("input_hash", "") == hash;
   }
   if (!reused) run_meso(weave, cache.string(), mo);  // throws (exit 3) if a case fails
-  stage("tables", (reused ? "reused " : "computed ") + tables, since(t));
+  stage("tables", (reused ? "reused " : "computed ") + tables, seconds_since(t));
   summary["tables"] = tables;
   summary["tables_hash"] = hash;
   summary["tables_reused"] = reused;
@@ -69,7 +67,7 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
   common::write_text_atomic(scene_out, sc.dump(2) + "\n");
   const nlohmann::json form = run_form(scene_out, out_dir + "/form", threads, true);
   stage("form", "status " + form.value("status", std::string("?")) + " -> " + out_dir + "/form",
-        since(t));
+        seconds_since(t));
   summary["form"] = form;
 
   // 3. comparison with stored data.
@@ -78,11 +76,11 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
     const auto mt = common::read_tables_h5(tables);
     const auto c = compare::write_compare_outputs(out_dir + "/compare", tables, mt,
                                                   p["compare"].get<std::vector<std::string>>());
-    stage("compare", "datasets " + p["compare"].dump() + " -> " + out_dir + "/compare", since(t));
+    stage("compare", "datasets " + p["compare"].dump() + " -> " + out_dir + "/compare", seconds_since(t));
     summary["compare"] = c;
   }
   summary["status"] = "ok";
-  summary["wall_time_s"] = since(t0);
+  summary["wall_time_s"] = seconds_since(t0);
   common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");
   return summary;
 }

@@ -3,22 +3,20 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "common/table1d.hpp"
 
 namespace wovenform::macro {
 
 namespace {
 using common::to_string_g;
-using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
+using common::Clock;
+using common::seconds_between;
 /// Calls f(tension, shear) with the material's laws resolved once (not per element).
 template <class F>
 decltype(auto) with_laws(const WovenMaterial& m, const TableTension& table, F&& f) {
@@ -368,8 +366,8 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     const auto b = Clock::now();
     std::fill(f_ext_.begin(), f_ext_.end(), Vec3{0, 0, 0});
     max_pen = std::max(max_pen, contact_forces());
-    t_contact += seconds(b, Clock::now());
-    t_elem += seconds(a, b);
+    t_contact += seconds_between(b, Clock::now());
+    t_elem += seconds_between(a, b);
   };
 
   compute_forces(true);
@@ -539,7 +537,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     sum.added_mass_rel = (m1 - m_physical) / m_physical;
   }
   sum.max_penetration_mm = max_pen;
-  sum.wall_time_s = seconds(t_start, Clock::now());
+  sum.wall_time_s = seconds_between(t_start, Clock::now());
   sum.time_elements_s = t_elem;
   sum.time_contact_s = t_contact;
   sum.time_rest_s = sum.wall_time_s - t_elem - t_contact;

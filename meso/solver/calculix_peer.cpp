@@ -1,11 +1,11 @@
 #include "meso/solver/calculix_peer.hpp"
 
-#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 
 namespace wovenform::meso {
 
@@ -57,9 +57,9 @@ CalculixResult run_calculix(const std::string& dir, const std::string& name, int
   const std::string cmd = "cd '" + dir + "' && OMP_NUM_THREADS=" + std::to_string(threads) +
                           " CCX_NPROC_STIFFNESS=" + std::to_string(threads) + " ccx -i " + name +
                           " > " + name + ".log 2>&1";
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = common::Clock::now();
   r.exit_code = std::system(cmd.c_str());
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_s = common::seconds_since(t0);
   std::ifstream dat(dir + "/" + name + ".dat");
   if (r.exit_code != 0 || !dat)
     throw common::NumericalError("ccx failed (exit " + std::to_string(r.exit_code) + "), see " +
@@ -134,13 +134,13 @@ PeerComparison compare_with_calculix(int nx, int ny, int nz, const std::string& 
   NewtonOptions opt;
   opt.increments = 10;
   opt.solver = solver;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = common::Clock::now();
   const auto reps = solve_newton(model, [&](double l) {
     Eigen::VectorXd v(bcs.size());
     for (size_t k = 0; k < bcs.size(); ++k) v[k] = l * bcs[k].value;
     return v;
   }, opt);
-  out.ours_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.ours_wall_s = common::seconds_since(t0);
   out.increments = static_cast<int>(reps.size());
   for (const auto& r : reps) out.iterations += r.iterations;
   const Eigen::VectorXd u = model.displacements();

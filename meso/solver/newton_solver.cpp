@@ -1,17 +1,16 @@
 #include "meso/solver/newton_solver.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <sstream>
 
+#include "common/stopwatch.hpp"
+
 namespace wovenform::meso {
 namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using common::Clock;
+using common::seconds_since;
 
 class IncrementSolver {
  public:

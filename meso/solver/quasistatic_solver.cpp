@@ -1,18 +1,16 @@
 #include "meso/solver/quasistatic_solver.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 
 namespace wovenform::meso {
 namespace {
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using common::Clock;
+using common::seconds_since;
 /// Displacement of a node under the drivers H without fluctuation: affine, H X, or (yarn net)
 /// the yarn's mid-line follows H and its section turns rigidly with the fibre, as in a
 /// pin-jointed net: u = H X_c + (R - I)(X - X_c), X_c the node's foot on its yarn's mid-line
@@ -184,7 +182,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
         << "): " << e.what();
       throw common::NumericalError(s.str());
     }
-    rep.element_s += since(t_el);
+    rep.element_s += seconds_since(t_el);
     if (!a.residual.allFinite()) {
       int bad = 0;
       while (bad < nr && std::isfinite(a.residual[bad])) ++bad;
@@ -204,7 +202,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     if (searched) {
       const auto t_s = Clock::now();
       model.update_forms();
-      rep.contact_search_s += since(t_s);
+      rep.contact_search_s += seconds_since(t_s);
     }
     // The tangent stiffens (crushed sections, new contact pairs): raise the fictitious mass
     // where the Gershgorin bound has outgrown it, keeping the kinetic energy of each dof.
@@ -223,7 +221,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
           m[k] = need;
         }
       }
-      rep.mass_update_s += since(t_m);
+      rep.mass_update_s += seconds_since(t_m);
     }
     r_full = a.residual;
     q = q1;
@@ -317,7 +315,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   rep.mass_added /= mass_start;
   rep.damping_work = Wd;
   rep.kinetic = KE;
-  rep.wall_s = since(t_start);
+  rep.wall_s = seconds_since(t_start);
   return rep;
 }
 

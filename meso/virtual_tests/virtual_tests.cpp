@@ -3,12 +3,12 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "meso/solver/macro_loads.hpp"
 
 namespace wovenform::meso {
@@ -34,7 +34,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
                         const std::function<void(LoadCaseResult&, const MacroH& R, const MacroH& h)>&
                             record,
                         int increments, const CaseProgress& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = common::Clock::now();
   LoadCaseResult res;
   res.name = name;
   std::unique_ptr<MesoModel> model;
@@ -92,7 +92,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
       QuasiStaticOptions opt = name == "shear" ? spec.explicit_shear : spec.explicit_biaxial;
       opt.records = increments;
       opt.yarn_net_predictor = true;
-      const auto t_case = std::chrono::steady_clock::now();
+      const auto t_case = common::Clock::now();
       const QuasiStaticReport rep =
           solve_quasistatic(*model, macro_path(H), opt, [&](const QuasiStaticRecord& r) {
             if (r.hold) {  // the held end state replaces the end of the ramp
@@ -111,8 +111,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
               ir.increment = res.increments;
               ir.load_factor = r.load_factor;
               ir.converged = true;
-              ir.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_case)
-                              .count();
+              ir.wall_s = common::seconds_since(t_case);
               progress(name, ir);
             }
           });
@@ -128,7 +127,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
   } catch (const common::NumericalError& e) {
     res.diagnosis = e.what();
   }
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.wall_s = common::seconds_since(t0);
   return res;
 }
 }  // namespace

@@ -6,12 +6,12 @@
 // converging test is frictionless on purpose.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
 
 #include "common/config.hpp"
+#include "common/stopwatch.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/mesh/cell_mesh.hpp"
 #include "meso/solver/macro_loads.hpp"
@@ -39,9 +39,6 @@ const Cell& coarse_cell() {
   }();
   return c;
 }
-double secs(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 }  // namespace
 
 TEST(VirtualCell, ContactAtRestAndAssemblyCost) {
@@ -56,9 +53,9 @@ TEST(VirtualCell, ContactAtRestAndAssemblyCost) {
                     return macro_prescribed(d, n);
                   });
   Assembly a;
-  auto t0 = std::chrono::steady_clock::now();
+  auto t0 = common::Clock::now();
   model.evaluate(model.q(), 0.0, true, a);
-  const double t_el = secs(t0);
+  const double t_el = common::seconds_since(t0);
   const int nnz_el = static_cast<int>(a.K.nonZeros());
   // Without the stress-free start, for comparison: the ramp pre-loads the crossovers.
   double preload_N = 0, rest_residual_N = 0;
@@ -81,12 +78,12 @@ TEST(VirtualCell, ContactAtRestAndAssemblyCost) {
                 preload_N, rest_residual_N);
   }
   auto contact = std::make_shared<YarnContact>(mesh, c.spec.contact);
-  t0 = std::chrono::steady_clock::now();
+  t0 = common::Clock::now();
   model.add_form(contact);
-  const double t_add = secs(t0);
-  t0 = std::chrono::steady_clock::now();
+  const double t_add = common::seconds_since(t0);
+  t0 = common::Clock::now();
   model.evaluate(model.q(), 0.0, true, a);
-  const double t_all = secs(t0);
+  const double t_all = common::seconds_since(t0);
   contact->commit();
   const ContactReport& r = contact->report();
   std::printf(
@@ -115,7 +112,7 @@ TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
   spec.max_strain = 0.001;
   spec.increments_biaxial = 2;
   spec.newton.max_cutbacks = 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = common::Clock::now();
   const LoadCaseResult r = run_biaxial(c.cell.mesh, spec, 1.0, [](const std::string& n,
                                                                    const IncrementReport& ir) {
     std::printf("  %s inc %d load %.3f it %d conv %d asm %.2f fac %.2f res:", n.c_str(),
@@ -128,7 +125,7 @@ TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
               "%.4g N, penetration %.3g mm, balance %.3g, %.1f s\n",
               spec.max_strain, r.ok ? 1 : 0, r.reached, r.increments, r.newton_iterations,
               r.t11_N.back(), r.t22_N.back(), r.max_penetration_mm, r.energy_balance_error(),
-              secs(t0));
+              common::seconds_since(t0));
   ASSERT_TRUE(r.ok) << r.diagnosis;
   EXPECT_GT(r.t11_N.back(), 0.0);
   EXPECT_GT(r.t22_N.back(), 0.0);
