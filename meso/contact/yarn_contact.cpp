@@ -126,9 +126,9 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
     const Eigen::Vector2d rhs(ta.dot(d), tb.dot(d));
     const Eigen::Vector2d step = A.ldlt().solve(rhs);
     if (!step.allFinite()) return false;
-    const Eigen::Vector2d next = (xi + step).cwiseMax(-3.0).cwiseMin(3.0);
-    settled = (next - xi).norm() < 1e-10;
-    xi = next;
+    xi += step;
+    if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face
+    settled = step.norm() < 1e-10;
   }
   if (!settled) return false;
   surface_at(xi);
@@ -358,9 +358,8 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
       xm[k] = X_[n] + u.segment<3>(3 * n) + shift;
     }
     // Cheap rejection before the bilinear projection: the plane through the centroid with the
-    // normal of the diagonals gives the gap within the face's warp w, and the closest point on
-    // the face lies within the circumradius r of the centroid, so a node farther than r + window
-    // in the plane cannot be within the window.
+    // normal of the diagonals gives the gap within the face's warp w, and the face lies within
+    // the circumradius r of the centroid.
     const Eigen::Vector3d ctr = 0.25 * (xm[0] + xm[1] + xm[2] + xm[3]);
     Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);
     const double ndn = nd.norm();
@@ -373,7 +372,12 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
       const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
       if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) continue;
       const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
-      const double reach = 1.1 * std::sqrt(r2) + window + slack;
+      // beyond the border: an edge point in front within the window, or one behind within
+      // the depth window, lies at most sqrt(window^2 - g^2) farther out in the plane
+      const double lim = g_est >= 0 ? window : settings_.max_depth_mm;
+      const double g_lo = std::max(std::abs(g_est) - slack, 0.0);
+      const double reach =
+          1.1 * std::sqrt(r2) + std::sqrt(std::max(lim * lim - g_lo * g_lo, 0.0)) + slack;
       if (inplane2 > reach * reach) continue;
     }
     Hit h;
