@@ -361,7 +361,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     // normal of the diagonals gives the gap within the face's warp w, and the face lies within
     // the circumradius r of the centroid.
     const Eigen::Vector3d ctr = 0.25 * (xm[0] + xm[1] + xm[2] + xm[3]);
-    Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);
+    Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);  // also the face_normal
     const double ndn = nd.norm();
     if (ndn > 0) {
       nd /= ndn;
@@ -403,7 +403,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
         // The side of an edge point: the sum of the normals of the faces that meet there (the
         // face's own plane alone puts a point outside a convex edge behind the other face, and
         // one inside a concave edge in front of it).
-        Eigen::Vector3d nsum = face_normal(cd.face, u);
+        Eigen::Vector3d nsum = nd;  // this face's face_normal, from the rejection above
         for (int k : ek)
           if (k >= 0 && F.neighbour[k] >= 0) nsum += face_normal(F.neighbour[k], u);
         const double d = std::abs(e.gap);
