@@ -27,7 +27,19 @@ find_package(Gmsh REQUIRED)
 # One warning set for every target of the project.
 add_library(wovenform_warnings INTERFACE)
 target_compile_options(wovenform_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wno-unused-parameter)
+                       -Wno-unused-parameter -Wno-psabi)
+
+# The explicit solver computes four elements per vector register (macro/elements/lanes.hpp): its
+# library and the benchmarks are built for the CPU of the machine that builds them (make demo and
+# make test always build where they run). Off: portable x86-64 code, the same results to round-off
+# and slower elements (the ratio is in the README's performance section).
+option(WOVENFORM_NATIVE "Compile the macro solver and the benchmarks with -march=native" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native WOVENFORM_HAS_MARCH_NATIVE)
+add_library(wovenform_native INTERFACE)
+if(WOVENFORM_NATIVE AND WOVENFORM_HAS_MARCH_NATIVE)
+  target_compile_options(wovenform_native INTERFACE -march=native)
+endif()
 
 # The source tree root is the include root: #include "common/table1d.hpp".
 add_library(wovenform_includes INTERFACE)

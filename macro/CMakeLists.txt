@@ -1,1 +1,1 @@
-wovenform_library(wovenform_macro PUBLIC wovenform_common)
+wovenform_library(wovenform_macro PUBLIC wovenform_common PRIVATE wovenform_native)

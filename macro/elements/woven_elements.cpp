@@ -30,7 +30,7 @@ QuadRef make_quad_ref(const std::array<Vec3, 4>& X, double p1, double p2) {
     }
     const double L = norm(g);
     if (!(L > 1e-12)) throw common::InputError("woven quadrilateral: warp edge of zero length, expected a non-degenerate element");
-    for (int k = 0; k < 4; ++k) r.c1[b][k] = d[k] / L;
+    for (int k = 0; k < 4; ++k) r.c[b][k] = d[k] / L;
     g1[b] = g;
   }
   for (int a = 0; a < 2; ++a) {  // N^k_,2(xi1) = s2_k (1 + s1_k xi1) / 4
@@ -42,7 +42,7 @@ QuadRef make_quad_ref(const std::array<Vec3, 4>& X, double p1, double p2) {
     }
     const double L = norm(g);
     if (!(L > 1e-12)) throw common::InputError("woven quadrilateral: weft edge of zero length, expected a non-degenerate element");
-    for (int k = 0; k < 4; ++k) r.c2[a][k] = d[k] / L;
+    for (int k = 0; k < 4; ++k) r.c[2 + a][k] = d[k] / L;
     g2[a] = g;
   }
   r.area0 = 0;
@@ -50,13 +50,33 @@ QuadRef make_quad_ref(const std::array<Vec3, 4>& X, double p1, double p2) {
     for (int b = 0; b < 2; ++b) {
       const double J = norm(cross(g1[b], g2[a]));  // Gauss weight 1
       if (!(J > 1e-12)) throw common::InputError("woven quadrilateral: zero area at a sampling point, expected a non-degenerate element");
-      r.w1[a][b] = J / p1;
-      r.w2[a][b] = J / p2;
-      r.wc[a][b] = J / (p1 * p2);
-      r.theta0[a][b] = angle_between(g1[b], g2[a]);
+      const int p = 2 * a + b;
+      r.w1[p] = J / p1;
+      r.w2[p] = J / p2;
+      r.wc[p] = J / (p1 * p2);
+      r.theta0[p] = angle_between(g1[b], g2[a]);
       r.area0 += J;
     }
   return r;
+}
+
+QuadBatch make_quad_batch(const QuadRef* r, int count) {
+  QuadBatch b;
+  for (int i = 0; i < lane_count; ++i) {
+    const bool real = i < count;
+    const QuadRef& q = r[real ? i : 0];
+    const double w = real ? 1.0 : 0.0;
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k) b.c[j][k][i] = q.c[j][k];
+    for (int p = 0; p < 4; ++p) {
+      b.w1[p][i] = w * q.w1[p];
+      b.w2[p][i] = w * q.w2[p];
+      b.wc[p][i] = w * q.wc[p];
+      b.theta0[p][i] = q.theta0[p];
+    }
+    b.area0[i] = w * q.area0;
+  }
+  return b;
 }
 
 TriRef make_tri_ref(const std::array<Vec3, 3>& X, Vec3 d1, Vec3 d2, double p1, double p2) {

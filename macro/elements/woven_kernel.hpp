@@ -7,18 +7,71 @@
 /// gamma = theta0 - angle(G1, G2). Strains are logarithmic: e = ln|G|.
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <numbers>
+
+#include "macro/elements/lanes.hpp"
 
 namespace wovenform::macro {
 
+/// |(l - 1)/(l + 1)| up to which yarn_log_series is used (truncation < 1e-14 there).
+inline constexpr double yarn_log_series_limit = 0.12;
+/// 2 atanh(s) = ln((1 + s)/(1 - s)) by its series to s^13, for |s| <= yarn_log_series_limit.
+template <class R>
+inline R yarn_log_series(R s) {
+  const R s2 = s * s;
+  return 2.0 * s *
+         (1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9 + s2 * (1.0 / 11 + s2 / 13))))));
+}
 /// ln(l) accurate to ~1e-12 relative for the stretches fabrics see; std::log elsewhere.
 inline double yarn_log(double l) {
   const double s = (l - 1.0) / (l + 1.0);
-  if (std::abs(s) > 0.12) return std::log(l);
-  const double s2 = s * s;
-  // 2 atanh(s) = 2 (s + s^3/3 + ... + s^13/13); |s| <= 0.12: truncation < 1e-14
-  return 2.0 * s *
-         (1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9 + s2 * (1.0 / 11 + s2 / 13))))));
+  return std::abs(s) > yarn_log_series_limit ? std::log(l) : yarn_log_series(s);
+}
+
+/// asin(x) on [-1, 1] to 4.3e-16 relative (2.3e-16 absolute), branch-free so that it runs on
+/// Lanes (R = double or Lanes): asin(x) = x + x z P(z) with z = x^2 for |x| <= 1/2, and
+/// asin(x) = pi/2 - 2 asin(sqrt((1 - x)/2)) above. P is the degree-11 Chebyshev interpolant of
+/// (asin(sqrt z)/sqrt z - 1)/z on [0, 1/4], computed in exact arithmetic from the Taylor series by
+/// macro/elements/yarn_asin_fit.py, which also checks it against math.asin on 200 001 points.
+template <class R>
+inline R yarn_asin(R x) {
+  const R t = lane_abs(x);
+  const auto big = t > 0.5;
+  const R z = lane_select(big, 0.5 * (1.0 - t), t * t);
+  const R r = lane_select(big, lane_sqrt(z), t);
+  R p = 0.028169218060881414 * z - 0.01074905033969781;
+  p = p * z + 0.016035514349148825;
+  p = p * z + 0.007802949477353317;
+  p = p * z + 0.011875494382636922;
+  p = p * z + 0.013929652902326633;
+  p = p * z + 0.017355259955786323;
+  p = p * z + 0.02237204763174451;
+  p = p * z + 0.03038194736709848;
+  p = p * z + 0.044642857103423646;
+  p = p * z + 0.07500000000020764;
+  p = p * z + 0.1666666666666665;
+  const R q = r + r * z * p;
+  const R a = lane_select(big, 0.5 * std::numbers::pi - 2.0 * q, q);
+  return lane_copysign(a, x);
+}
+
+/// The material laws at R = double or Lanes: a law that is written for both (a template on the
+/// number type) runs on the lanes at once, a law for doubles only (the tables) lane by lane.
+template <class Law, class R>
+inline R law_t11(const Law& t, R e1, R e2) {
+  if constexpr (requires { { t.t11(e1, e2) } -> std::same_as<R>; }) return t.t11(e1, e2);
+  else return lane_apply([&](double a, double b) { return t.t11(a, b); }, e1, e2);
+}
+template <class Law, class R>
+inline R law_t22(const Law& t, R e1, R e2) {
+  if constexpr (requires { { t.t22(e1, e2) } -> std::same_as<R>; }) return t.t22(e1, e2);
+  else return lane_apply([&](double a, double b) { return t.t22(a, b); }, e1, e2);
+}
+template <class Law, class R>
+inline R law_shear(const Law& c, R g) {
+  if constexpr (requires { { c(g) } -> std::same_as<R>; }) return c(g);
+  else return lane_apply([&](double a, double) { return c(a); }, g, g);
 }
 
 struct Vec3 {
@@ -33,10 +86,12 @@ inline Vec3 cross(Vec3 a, Vec3 b) {
 }
 inline double norm(Vec3 a) { return std::sqrt(dot(a, a)); }
 
-/// State of a sampling point (or element mean) for output.
-struct WovenPointState {
-  double e11 = 0, e22 = 0, gamma = 0, t11 = 0, t22 = 0;
+/// State of a sampling point (or element mean) for output; R = Lanes for a batch of elements.
+template <class R>
+struct PointState {
+  R e11{}, e22{}, gamma{}, t11{}, t22{};
 };
+using WovenPointState = PointState<double>;
 
 /// The two force vectors of one sampling point: node k receives c1_k * A + c2_k * B.
 /// Returns the point state. u1, u2 unit yarn directions, l1, l2 stretches.
@@ -47,7 +102,7 @@ inline WovenPointState woven_point(Vec3 u1, double inv_l1, double e1, Vec3 u2, d
   const double cs = std::clamp(dot(u1, u2), -1.0, 1.0);
   const double inv_sn = 1.0 / std::sqrt(std::max(1.0 - cs * cs, 1e-24));
   // theta = acos(cs) = pi/2 - asin(cs)
-  const double gamma = theta0 - 0.5 * std::numbers::pi + std::asin(cs);
+  const double gamma = theta0 - 0.5 * std::numbers::pi + yarn_asin(cs);
   const double T11 = tension.t11(e1, e2), T22 = tension.t22(e1, e2);
   const double cc = wc * shear(gamma) * inv_sn;
   const double b1 = cc * inv_l1, b2 = cc * inv_l2;

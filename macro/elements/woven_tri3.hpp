@@ -48,7 +48,7 @@ inline double tri_omega2(const TriRef& r, const Vec3* x, const double* m, const 
   const double om2 = r.w2 * tension.dt22(e1, e2) / l2 * s2;
   const double cs = dot(g1, g2) / (l1 * l2);
   const double sn2 = std::max(1.0 - cs * cs, 1e-12);
-  const double gam = r.theta0 - 0.5 * std::numbers::pi + std::asin(std::clamp(cs, -1.0, 1.0));
+  const double gam = r.theta0 - 0.5 * std::numbers::pi + yarn_asin(std::clamp(cs, -1.0, 1.0));
   const double omg = r.wc * shear.tangent(gam) * (s1 / (l1 * l1) + s2 / (l2 * l2)) / sn2;
   return std::max(om1, om2) + std::abs(cs) * std::min(om1, om2) + omg;
 }

@@ -9,14 +9,17 @@
 #include <vector>
 
 #include "common/material_tables.hpp"
+#include "macro/elements/lanes.hpp"
 
 namespace wovenform::macro {
 
 /// Tension laws: value and tangent dT/de of both yarn families.
 struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per_yarn")
   double k1 = 0, k2 = 0;
-  double t11(double e1, double) const { return e1 > 0 ? k1 * e1 : 0.0; }
-  double t22(double, double e2) const { return e2 > 0 ? k2 * e2 : 0.0; }
+  template <class R>  // double or Lanes (macro/elements/lanes.hpp)
+  R t11(R e1, R) const { return k1 * lane_max(e1, 0.0); }
+  template <class R>
+  R t22(R, R e2) const { return k2 * lane_max(e2, 0.0); }
   /// Tangent bound for the stable step: the tension stiffness, also in compression (a yarn that
   /// goes into tension within the next steps must not find the step too large).
   double dt11(double, double) const { return k1; }
@@ -44,14 +47,15 @@ struct TableTension {  ///< bilinear tables over (e11, e22)
 /// Shear laws, odd in gamma: C(-g) = -C(g).
 struct PolynomialShear {  ///< C = sum_i c_i |g|^i sign(g), i = 1..n (inline law "polynomial_Nmm_per_cell")
   std::vector<double> c;  ///< c[0] multiplies g^1
-  double operator()(double g) const {
-    const double a = std::abs(g);
-    double v = 0, p = a;
+  template <class R>  // double or Lanes (macro/elements/lanes.hpp)
+  R operator()(R g) const {
+    const R a = lane_abs(g);
+    R v = 0.0 * a, p = a;
     for (double ci : c) {
       v += ci * p;
       p *= a;
     }
-    return g < 0 ? -v : v;
+    return lane_copysign(v, g);
   }
   double tangent(double g) const {
     const double a = std::abs(g);

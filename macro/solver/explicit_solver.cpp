@@ -41,6 +41,8 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
   for (const auto& q : mesh.quads)
     qref_.push_back(make_quad_ref({mesh.x0[q[0]], mesh.x0[q[1]], mesh.x0[q[2]], mesh.x0[q[3]]},
                                   mat.warp_spacing_mm, mat.weft_spacing_mm));
+  for (std::size_t e = 0; e < qref_.size(); e += lane_count)
+    qbatch_.push_back(make_quad_batch(&qref_[e], static_cast<int>(std::min<std::size_t>(lane_count, qref_.size() - e))));
   tref_.reserve(mesh.tris.size());
   for (std::size_t i = 0; i < mesh.tris.size(); ++i) {
     const auto& t = mesh.tris[i];
@@ -124,15 +126,15 @@ void ExplicitSolver::internal_forces(const Tension& tension, const Shear& shear,
   const auto& quads = model_.mesh.quads;
   const auto& tris = model_.mesh.tris;
   const long nq = static_cast<long>(quads.size()), nt = static_cast<long>(tris.size());
+  const long nb = static_cast<long>(qbatch_.size());
 #pragma omp parallel if (parallel_)
   {
 #pragma omp for schedule(static) nowait
-    for (long e = 0; e < nq; ++e) {
-      const auto& q = quads[static_cast<std::size_t>(e)];
-      const Vec3 x[4] = {x_[static_cast<std::size_t>(q[0])], x_[static_cast<std::size_t>(q[1])],
-                         x_[static_cast<std::size_t>(q[2])], x_[static_cast<std::size_t>(q[3])]};
-      const WovenPointState s = quad_forces(qref_[static_cast<std::size_t>(e)], x, tension, shear, &elem_force_[4 * static_cast<std::size_t>(e)]);
-      if (store) elem_state_[static_cast<std::size_t>(e)] = s;
+    for (long bi = 0; bi < nb; ++bi) {  // batches of lane_count quadrilaterals
+      const std::size_t e0 = static_cast<std::size_t>(bi) * lane_count;
+      const int count = static_cast<int>(std::min<std::size_t>(lane_count, quads.size() - e0));
+      quad_batch_forces(qbatch_[static_cast<std::size_t>(bi)], &quads[e0], count, x_.data(), tension, shear,
+                        &elem_force_[4 * e0], store ? &elem_state_[e0] : nullptr);
     }
 #pragma omp for schedule(static)
     for (long e = 0; e < nt; ++e) {

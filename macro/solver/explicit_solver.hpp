@@ -97,6 +97,7 @@ class ExplicitSolver {
   Model model_;
   SolverSettings settings_;
   std::vector<QuadRef> qref_;
+  std::vector<QuadBatch> qbatch_;  ///< qref_ in batches of lane_count (internal forces)
   std::vector<TriRef> tref_;
   std::vector<double> mass_, physical_mass_;
   std::vector<double> elem_scale_;  ///< mass-scaling factor per element

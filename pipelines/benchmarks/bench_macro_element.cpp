@@ -10,10 +10,14 @@
 using namespace wovenform::macro;
 
 namespace {
+// n separate elements (4 n nodes) of a sheared, stretched and rumpled 1.5 mm mesh
 struct Patch {
   std::vector<QuadRef> ref;
+  std::vector<QuadBatch> batch;
   std::vector<std::array<Vec3, 4>> x;
   std::vector<std::array<Vec3, 4>> f;
+  std::vector<std::array<int, 4>> quads;
+  std::vector<WovenPointState> state;
   explicit Patch(std::size_t n) {
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> u(-0.05, 0.05);
@@ -23,19 +27,33 @@ struct Patch {
       std::array<Vec3, 4> y;
       for (int k = 0; k < 4; ++k) y[k] = Vec3{1.01 * X[k].x + 0.3 * X[k].y + u(rng), 0.2 * X[k].x + 1.005 * X[k].y + u(rng), u(rng)};
       x.push_back(y);
+      const int k0 = static_cast<int>(4 * e);
+      quads.push_back({k0, k0 + 1, k0 + 2, k0 + 3});
     }
     f.resize(n);
+    state.resize(n);
+    for (std::size_t e = 0; e < n; e += lane_count)
+      batch.push_back(make_quad_batch(&ref[e], static_cast<int>(std::min<std::size_t>(lane_count, n - e))));
   }
 };
 
+// batched: as the explicit solver runs them (gather of node positions, lane_count elements per
+// call, scatter of the forces and states); otherwise one element per call
 template <class T, class S>
-void run(benchmark::State& state, const T& tension, const S& shear) {
+void run(benchmark::State& state, const T& tension, const S& shear, bool batched) {
   Patch p(static_cast<std::size_t>(state.range(0)));
+  const Vec3* nodes = p.x.front().data();
   for (auto _ : state) {
-    for (std::size_t e = 0; e < p.ref.size(); ++e) {
-      const auto s = quad_forces(p.ref[e], p.x[e].data(), tension, shear, p.f[e].data());
-      benchmark::DoNotOptimize(s);
+    if (batched) {
+      for (std::size_t b = 0; b < p.batch.size(); ++b) {
+        const std::size_t e0 = b * lane_count;
+        const int count = static_cast<int>(std::min<std::size_t>(lane_count, p.ref.size() - e0));
+        quad_batch_forces(p.batch[b], &p.quads[e0], count, nodes, tension, shear, p.f[e0].data(), &p.state[e0]);
+      }
+    } else {
+      for (std::size_t e = 0; e < p.ref.size(); ++e) p.state[e] = quad_forces(p.ref[e], p.x[e].data(), tension, shear, p.f[e].data());
     }
+    benchmark::DoNotOptimize(p.state.data());
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
@@ -43,15 +61,25 @@ void run(benchmark::State& state, const T& tension, const S& shear) {
                                                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_QuadKernel_InlineLaws(benchmark::State& state) {
-  run(state, LinearTension{32000, 32000}, PolynomialShear{{0.14 * 26.8, 0, -0.5 * 26.8, 0, 1.1 * 26.8}});
+const WovenMaterial& default_material() {
+  static const WovenMaterial mat = load_material(
+      {{"tables", "cao2008_plain_glass"}, {"areal_density_g_per_m2", 743}, {"thickness_mm", 1.2}}, "bench.json");
+  return mat;
 }
+const LinearTension inline_tension{32000, 32000};
+const PolynomialShear inline_shear{{0.14 * 26.8, 0, -0.5 * 26.8, 0, 1.1 * 26.8}};
+
+void BM_QuadKernel_InlineLaws(benchmark::State& state) { run(state, inline_tension, inline_shear, false); }
 void BM_QuadKernel_DefaultTables(benchmark::State& state) {
-  nlohmann::json m = {{"tables", "cao2008_plain_glass"}, {"areal_density_g_per_m2", 743}, {"thickness_mm", 1.2}};
-  static const WovenMaterial mat = load_material(m, "bench.json");
-  run(state, mat.table_tension(), mat.table_shear());
+  run(state, default_material().table_tension(), default_material().table_shear(), false);
+}
+void BM_QuadBatchKernel_InlineLaws(benchmark::State& state) { run(state, inline_tension, inline_shear, true); }
+void BM_QuadBatchKernel_DefaultTables(benchmark::State& state) {
+  run(state, default_material().table_tension(), default_material().table_shear(), true);
 }
 }  // namespace
 
 BENCHMARK(BM_QuadKernel_InlineLaws)->Arg(10000);
 BENCHMARK(BM_QuadKernel_DefaultTables)->Arg(10000);
+BENCHMARK(BM_QuadBatchKernel_InlineLaws)->Arg(10000);
+BENCHMARK(BM_QuadBatchKernel_DefaultTables)->Arg(10000);

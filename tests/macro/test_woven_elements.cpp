@@ -27,13 +27,14 @@ double quad_energy(const QuadRef& r, const Vec3* x) {
     for (int b = 0; b < 2; ++b) {
       Vec3 g1{0, 0, 0}, g2{0, 0, 0};
       for (int k = 0; k < 4; ++k) {
-        g1 = g1 + r.c1[b][k] * x[k];
-        g2 = g2 + r.c2[a][k] * x[k];
+        g1 = g1 + r.c[b][k] * x[k];
+        g2 = g2 + r.c[2 + a][k] * x[k];
       }
       const double l1 = norm(g1), l2 = norm(g2);
       const double th = std::acos(dot(g1, g2) / (l1 * l2));
-      W += r.w1[a][b] * w_tension(tension.k1, l1) + r.w2[a][b] * w_tension(tension.k2, l2) +
-           r.wc[a][b] * w_shear(r.theta0[a][b] - th);
+      const int p = 2 * a + b;
+      W += r.w1[p] * w_tension(tension.k1, l1) + r.w2[p] * w_tension(tension.k2, l2) +
+           r.wc[p] * w_shear(r.theta0[p] - th);
     }
   return W;
 }
@@ -131,6 +132,65 @@ TEST(WovenQuad4, ForcesAreTheEnergyGradientOnRandomDistortedElements) {
     check_gradient<4>(x, [&](const Vec3* p) { return quad_energy(r, p); },
                       [&](const Vec3* p, Vec3* f) { quad_forces(r, p, tension, shear, f); });
   }
+}
+
+TEST(WovenKernel, YarnAsinMatchesStdAsinOnDoublesAndLanes) {
+  double worst = 0;
+  for (int i = -100000; i <= 100000; ++i) {
+    const double x = i / 100000.0;
+    worst = std::max(worst, std::abs(yarn_asin(x) - std::asin(x)));
+  }
+  EXPECT_LT(worst, 1e-15);
+  const Lanes x{-1.0, -0.7, 0.3, 0.999999}, a = yarn_asin(x);
+  for (int i = 0; i < lane_count; ++i) EXPECT_NEAR(a[i], std::asin(x[i]), 1e-15) << "lane " << i;
+}
+
+TEST(WovenQuad4, BatchOfFourGivesTheForcesOfSingleElements) {
+  // 7 elements: one full batch and one with a padded lane; among them a yarn stretched beyond
+  // the log series' range (std::log branch), a yarn in compression and a cell sheared to 80 deg
+  // (the large-argument branch of yarn_asin).
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  const int n = 7;
+  std::vector<QuadRef> r;
+  std::vector<Vec3> x;
+  std::vector<std::array<int, 4>> quads;
+  for (int e = 0; e < n; ++e) {
+    std::array<Vec3, 4> X{{{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}}};
+    for (auto& p : X) p = p + Vec3{u(rng), u(rng), 0};
+    r.push_back(make_quad_ref(X, 0.5, 0.6));
+    const double g = e == 5 ? 80.0 * std::numbers::pi / 180 : 0.3 * u(rng);
+    const double s1 = e == 2 ? 1.4 : (e == 4 ? 0.97 : 1.02);
+    for (int k = 0; k < 4; ++k) {
+      x.push_back(Vec3{s1 * X[k].x + std::sin(g) * X[k].y + 0.1 * u(rng), std::cos(g) * X[k].y + 0.1 * u(rng), u(rng)});
+    }
+    quads.push_back({4 * e, 4 * e + 1, 4 * e + 2, 4 * e + 3});
+  }
+  std::vector<Vec3> fb(4 * n, Vec3{0, 0, 0});
+  std::vector<WovenPointState> sb(n);
+  for (int e0 = 0; e0 < n; e0 += lane_count) {
+    const int count = std::min(lane_count, n - e0);
+    const QuadBatch b = make_quad_batch(&r[static_cast<std::size_t>(e0)], count);
+    quad_batch_forces(b, &quads[static_cast<std::size_t>(e0)], count, x.data(), tension, shear, &fb[4 * static_cast<std::size_t>(e0)], &sb[static_cast<std::size_t>(e0)]);
+  }
+  double gmax = 0;
+  for (int e = 0; e < n; ++e) {
+    Vec3 f[4];
+    const WovenPointState s = quad_forces(r[static_cast<std::size_t>(e)], &x[4 * static_cast<std::size_t>(e)], tension, shear, f);
+    double fmax = 0;
+    for (const Vec3& v : f) fmax = std::max(fmax, norm(v));
+    ASSERT_GT(fmax, 1e-3);
+    for (int k = 0; k < 4; ++k) EXPECT_LT(norm(fb[4 * static_cast<std::size_t>(e) + static_cast<std::size_t>(k)] - f[k]), 1e-12 * fmax) << "element " << e << " node " << k;
+    const WovenPointState& t = sb[static_cast<std::size_t>(e)];
+    EXPECT_NEAR(t.e11, s.e11, 1e-14);
+    EXPECT_NEAR(t.e22, s.e22, 1e-14);
+    EXPECT_NEAR(t.gamma, s.gamma, 1e-14);
+    EXPECT_NEAR(t.t11, s.t11, 1e-12 * fmax);
+    EXPECT_NEAR(t.t22, s.t22, 1e-12 * fmax);
+    gmax = std::max(gmax, std::abs(s.gamma));
+  }
+  EXPECT_GT(gmax, 1.2);              // the 80 deg cell is in the set
+  EXPECT_GT(sb[2].e11, 0.3);         // so is the yarn beyond the series
 }
 
 TEST(WovenTri3, ForcesAreTheEnergyGradientAndRigidMotionIsFree) {
