@@ -178,23 +178,48 @@ double ExplicitSolver::element_omega2(std::size_t e, const Tension& tension, con
 }
 
 template <class Tension, class Shear>
-double ExplicitSolver::critical_step_impl(const Tension& tension, const Shear& shear, int* element) const {
+double ExplicitSolver::stable_step_impl(const Tension& tension, const Shear& shear, double target, int* element) {
+  const long ne = static_cast<long>(element_count());
   double best = std::numeric_limits<double>::infinity();
   int best_e = -1;
-  for (std::size_t e = 0; e < element_count(); ++e) {
-    const double om2 = element_omega2(e, tension, shear);
-    const double dt = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
-    if (dt < best) {
-      best = dt;
-      best_e = static_cast<int>(e);
+  bool changed = false;
+#pragma omp parallel if (parallel_)
+  {
+    double b = std::numeric_limits<double>::infinity();
+    int be = -1;
+    bool ch = false;
+#pragma omp for schedule(static) nowait
+    for (long ei = 0; ei < ne; ++ei) {
+      const std::size_t e = static_cast<std::size_t>(ei);
+      const double om2 = element_omega2(e, tension, shear);
+      double dte = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
+      if (dte < target) {  // dt grows with sqrt(m): the element's own mass share sets its step
+        const double factor = (target / dte) * (target / dte) * 1.0001;
+        elem_scale_[e] *= factor;
+        dte *= std::sqrt(factor);
+        ch = true;
+      }
+      if (dte < b) {
+        b = dte;
+        be = static_cast<int>(ei);
+      }
+    }
+#pragma omp critical
+    {
+      if (b < best || (b == best && be >= 0 && be < best_e)) {  // the lowest index among equals, as in serial
+        best = b;
+        best_e = be;
+      }
+      changed = changed || ch;
     }
   }
+  if (changed) setup_mass();
   if (element) *element = best_e;
   return best;
 }
 
-double ExplicitSolver::critical_step(int* element) const {
-  return with_laws(model_.material, table_tension_, [&](const auto& t, const auto& s) { return critical_step_impl(t, s, element); });
+double ExplicitSolver::stable_step(double target, int* element) {
+  return with_laws(model_.material, table_tension_, [&](const auto& t, const auto& s) { return stable_step_impl(t, s, target, element); });
 }
 
 double ExplicitSolver::contact_forces() {
@@ -263,22 +288,6 @@ double ExplicitSolver::contact_forces() {
   return max_pen;
 }
 
-void ExplicitSolver::scale_masses(double target) {
-  bool changed = false;
-  with_laws(model_.material, table_tension_, [&](const auto& ten, const auto& sh) {
-    for (std::size_t e = 0; e < element_count(); ++e) {
-      const double om2 = element_omega2(e, ten, sh);
-      const double dte = om2 > 0 ? 2.0 / std::sqrt(om2) : std::numeric_limits<double>::infinity();
-      if (dte < target) {  // dt grows with sqrt(m)
-        elem_scale_[e] *= (target / dte) * (target / dte) * 1.0001;
-        changed = true;
-      }
-    }
-    return 0;
-  });
-  if (changed) setup_mass();
-}
-
 RunSummary ExplicitSolver::run(SolverObserver& observer) {
   const auto t_start = Clock::now();
   if (settings_.threads > 0) omp_set_num_threads(settings_.threads);
@@ -291,7 +300,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
 
   // critical step, mass scaling
   int ctrl = -1;
-  double dt_crit = critical_step(&ctrl);
+  double dt_crit = stable_step(0, &ctrl);
   if (!std::isfinite(dt_crit))
     throw common::InputError("material: no tension stiffness, so no stable time step can be set; expected T11, T22 increasing with strain");
   sum.controlling_element = ctrl;
@@ -299,8 +308,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
   double m_physical = 0;
   for (double m : physical_mass_) m_physical += m;
   if (settings_.mass_scaling_dt_s > 0) {
-    scale_masses(settings_.mass_scaling_dt_s / settings_.time_step_factor);
-    dt_crit = critical_step(&ctrl);
+    dt_crit = stable_step(settings_.mass_scaling_dt_s / settings_.time_step_factor, &ctrl);
   }
   double dt = settings_.time_step_factor * dt_crit;
   penalty_dt_ = dt;
@@ -385,8 +393,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
     if (step % settings_.step_update_interval == 0) {
       int e = -1;
       // mass scaling keeps the step at its target as elements shear or shorten
-      if (settings_.mass_scaling_dt_s > 0) scale_masses(settings_.mass_scaling_dt_s / settings_.time_step_factor);
-      const double dc = critical_step(&e);
+      const double dc = stable_step(settings_.mass_scaling_dt_s / settings_.time_step_factor, &e);
       dt = std::min(settings_.time_step_factor * dc, 1.25 * dt);
       sum.min_time_step_s = std::min(sum.min_time_step_s, dt);
     }
@@ -500,7 +507,7 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
         }
       }
       int e_ctrl = -1;
-      const double dc = critical_step(&e_ctrl);
+      const double dc = stable_step(0, &e_ctrl);
       std::ostringstream os;
       os << "explicit solver diverged at step " << step << ", t = " << t << " s: |internal| + kinetic energy "
          << energy << " mJ (internal " << W_int << " mJ) against " << work_scale << " mJ of work put in (limit x" << settings_.blowup_energy_ratio

@@ -72,8 +72,10 @@ class ExplicitSolver {
 
   const Model& model() const { return model_; }
   std::size_t element_count() const { return qref_.size() + tref_.size(); }
-  /// Critical step [s] of the current state and the element that controls it.
-  double critical_step(int* element) const;
+  /// Critical step [s] of the current state and the element that controls it. With a target
+  /// step > 0 [s], the masses of the elements whose step is below it are raised first (mass
+  /// scaling: an element's step grows with the square root of its mass).
+  double stable_step(double target_s, int* element);
   const std::vector<double>& nodal_mass() const { return mass_; }
   /// Reference area [mm^2] of element e (quads first, then triangles).
   double element_area0(std::size_t e) const {
@@ -87,12 +89,10 @@ class ExplicitSolver {
   template <class Tension, class Shear>
   double element_omega2(std::size_t e, const Tension& tension, const Shear& shear) const;
   template <class Tension, class Shear>
-  double critical_step_impl(const Tension& tension, const Shear& shear, int* element) const;
+  double stable_step_impl(const Tension& tension, const Shear& shear, double target, int* element);
   void gather_forces();
   double contact_forces();  ///< adds contact forces to f_ext_; returns the max penetration
   void setup_mass();
-  /// Raises element masses so that every element's stable step is at least `target` [s].
-  void scale_masses(double target);
 
   Model model_;
   SolverSettings settings_;
