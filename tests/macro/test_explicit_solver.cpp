@@ -218,3 +218,49 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
   }
   EXPECT_GE(checked, 7);
 }
+
+namespace {
+/// The strip with tension tables T11 = k e11 + a e22, T22 = k e22 - a e11 (exact on the bilinear
+/// grid, linear outside it): a = 0 is a potential; a != 0 is not (dT11/de22 != dT22/de11), its
+/// tangent has complex eigenvalues k +- i a and free vibrations grow (flutter).
+Model coupled_strip(double k, double a) {
+  Model model = strip_model(5);
+  using wovenform::common::Outside;
+  using wovenform::common::Table2D;
+  auto T = [&](bool warp) {
+    std::vector<double> z;
+    for (double e1 : {-0.1, 0.1})
+      for (double e2 : {-0.1, 0.1}) z.push_back(warp ? k * e1 + a * e2 : k * e2 - a * e1);
+    return Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, z, Outside::linear, Outside::linear);
+  };
+  model.material.tension_kind = WovenMaterial::TensionKind::table;
+  model.material.tables.t11_N = T(true);
+  model.material.tables.t22_N = T(false);
+  return model;
+}
+}  // namespace
+
+TEST(ExplicitSolver, TablesThatAreNotAPotentialStopWithTheNegativeInternalEnergyDiagnosis) {
+  SolverSettings s;
+  s.duration_s = 0.01;
+  s.output_count = 4;
+  {
+    ExplicitSolver potential(coupled_strip(2000, 0), s);
+    Recorder rec;
+    const RunSummary sum = potential.run(rec);
+    EXPECT_LT(sum.energy_balance_rel_error_max, 0.05);
+    EXPECT_GT(rec.out.back().internal_energy_mJ, 0);
+  }
+  ExplicitSolver circulating(coupled_strip(2000, 1000), s);
+  Recorder rec;
+  try {
+    circulating.run(rec);
+    FAIL() << "tension tables with dT11/de22 = -dT22/de11 ran to the end";
+  } catch (const wovenform::common::NumericalError& e) {
+    const std::string m = e.what();
+    std::printf("non-potential tables: %s\n", m.c_str());
+    EXPECT_NE(m.find("diverged at step"), std::string::npos) << m;
+    EXPECT_NE(m.find("internal energy is negative"), std::string::npos) << m;
+    EXPECT_NE(m.find("not the slopes of one potential"), std::string::npos) << m;
+  }
+}
