@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "common/lanes.hpp"
+
 namespace wovenform::common {
 
 /// What a table returns outside its grid.
@@ -36,6 +38,23 @@ class Table1D {
     const int i = static_cast<int>(s);
     const double t = s - i;
     return y_[i] + t * (y_[i + 1] - y_[i]);
+  }
+  /// Four look-ups at once (the same arithmetic per lane; a NaN gets cell 0 and propagates).
+  Lanes operator()(Lanes x) const {
+    const Lanes s = (x - x0_) * inv_dx_, zero{};
+    const double last = static_cast<double>(y_.size()) - 1;
+    Lanes c = s > 0.0 ? s : zero;
+    c = c < last - 1 ? c : zero + (last - 1);
+    const LaneMask i = __builtin_convertvector(c, LaneMask);
+    Lanes t = s - __builtin_convertvector(i, Lanes);
+    if (below_ == Outside::clamp) t = s <= 0.0 ? zero : t;
+    if (above_ == Outside::clamp) t = s >= last ? zero + 1.0 : t;
+    Lanes y0, y1;
+    for (int l = 0; l < lane_count; ++l) {
+      y0[l] = y_[static_cast<std::size_t>(i[l])];
+      y1[l] = y_[static_cast<std::size_t>(i[l]) + 1];
+    }
+    return y0 + t * (y1 - y0);
   }
   /// dy/dx of the interpolant (right derivative at grid points).
   double slope(double x) const {

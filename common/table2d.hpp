@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "common/lanes.hpp"
 #include "common/table1d.hpp"
 
 namespace wovenform::common {
@@ -18,6 +19,19 @@ class Table2D {
     const Loc a = loc(x, x0_, inv_dx_, nx_), b = loc(y, y0_, inv_dy_, ny_);
     const double* z = z_.data() + a.i * ny_ + b.i;
     const double z00 = z[0], z01 = z[1], z10 = z[ny_], z11 = z[ny_ + 1];
+    return (1 - a.t) * ((1 - b.t) * z00 + b.t * z01) + a.t * ((1 - b.t) * z10 + b.t * z11);
+  }
+  /// Four look-ups at once (the same arithmetic per lane).
+  Lanes operator()(Lanes x, Lanes y) const {
+    const LaneLoc a = loc(x, x0_, inv_dx_, nx_), b = loc(y, y0_, inv_dy_, ny_);
+    Lanes z00, z01, z10, z11;
+    for (int l = 0; l < lane_count; ++l) {
+      const double* z = z_.data() + a.i[l] * ny_ + b.i[l];
+      z00[l] = z[0];
+      z01[l] = z[1];
+      z10[l] = z[ny_];
+      z11[l] = z[ny_ + 1];
+    }
     return (1 - a.t) * ((1 - b.t) * z00 + b.t * z01) + a.t * ((1 - b.t) * z10 + b.t * z11);
   }
   /// Partial derivative dz/dx (cell-wise constant in x, bilinear in y).
@@ -52,6 +66,23 @@ class Table2D {
     if (s >= n - 1) return {n - 2, above_ == Outside::clamp ? 1.0 : s - (n - 2)};
     const int i = static_cast<int>(s);
     return {i, s - i};
+  }
+
+  /// loc() lane by lane. The cell index is that of loc() for every finite value (a NaN gets
+  /// cell 0 and propagates through t); no branches.
+  struct LaneLoc {
+    LaneMask i;
+    Lanes t;
+  };
+  LaneLoc loc(Lanes v, double v0, double inv_d, int n) const {
+    const Lanes s = (v - v0) * inv_d, zero{}, last = zero + (n - 2);
+    Lanes c = s > 0.0 ? s : zero;  // NaN -> 0
+    c = c < last ? c : last;
+    const LaneMask i = __builtin_convertvector(c, LaneMask);
+    Lanes t = s - __builtin_convertvector(i, Lanes);
+    if (below_ == Outside::clamp) t = s <= 0.0 ? zero : t;
+    if (above_ == Outside::clamp) t = s >= n - 1.0 ? zero + 1.0 : t;
+    return {i, t};
   }
 
   double x0_ = 0, dx_ = 1, inv_dx_ = 1, y0_ = 0, dy_ = 1, inv_dy_ = 1;

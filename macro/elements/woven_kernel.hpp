@@ -10,7 +10,7 @@
 #include <concepts>
 #include <numbers>
 
-#include "macro/elements/lanes.hpp"
+#include "common/lanes.hpp"
 
 namespace wovenform::macro {
 

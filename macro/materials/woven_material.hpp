@@ -9,14 +9,14 @@
 #include <vector>
 
 #include "common/material_tables.hpp"
-#include "macro/elements/lanes.hpp"
+#include "common/lanes.hpp"
 
 namespace wovenform::macro {
 
 /// Tension laws: value and tangent dT/de of both yarn families.
 struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per_yarn")
   double k1 = 0, k2 = 0;
-  template <class R>  // double or Lanes (macro/elements/lanes.hpp)
+  template <class R>  // double or Lanes (common/lanes.hpp)
   R t11(R e1, R) const { return k1 * lane_max(e1, 0.0); }
   template <class R>
   R t22(R, R e2) const { return k2 * lane_max(e2, 0.0); }
@@ -34,6 +34,8 @@ struct TableTension {  ///< bilinear tables over (e11, e22)
   const common::Table2D* T22 = nullptr;
   double t11(double e1, double e2) const { return (*T11)(e1, e2); }
   double t22(double e1, double e2) const { return (*T22)(e1, e2); }
+  Lanes t11(Lanes e1, Lanes e2) const { return (*T11)(e1, e2); }
+  Lanes t22(Lanes e1, Lanes e2) const { return (*T22)(e1, e2); }
   /// Tangent bound for the stable step: the largest slope of the table (a crimp law's tangent
   /// grows from ~0 to the yarn stiffness within a few steps of loading, faster than the step is
   /// re-evaluated, so the current tangent would give unstable steps).
@@ -47,7 +49,7 @@ struct TableTension {  ///< bilinear tables over (e11, e22)
 /// Shear laws, odd in gamma: C(-g) = -C(g).
 struct PolynomialShear {  ///< C = sum_i c_i |g|^i sign(g), i = 1..n (inline law "polynomial_Nmm_per_cell")
   std::vector<double> c;  ///< c[0] multiplies g^1
-  template <class R>  // double or Lanes (macro/elements/lanes.hpp)
+  template <class R>  // double or Lanes (common/lanes.hpp)
   R operator()(R g) const {
     const R a = lane_abs(g);
     R v = 0.0 * a, p = a;
@@ -71,6 +73,7 @@ struct PolynomialShear {  ///< C = sum_i c_i |g|^i sign(g), i = 1..n (inline law
 struct TableShear {  ///< C(|g|) from a table on g >= 0, odd extension
   const common::Table1D* C = nullptr;
   double operator()(double g) const { return g < 0 ? -(*C)(-g) : (*C)(g); }
+  Lanes operator()(Lanes g) const { return lane_copysign((*C)(lane_abs(g)), g); }
   double tangent(double g) const { return C->slope(std::abs(g)); }
 };
 

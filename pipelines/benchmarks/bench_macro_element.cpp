@@ -8,6 +8,7 @@
 #include "macro/scenes/scene.hpp"
 
 using namespace wovenform::macro;
+using wovenform::lane_count;
 
 namespace {
 // n separate elements (4 n nodes) of a sheared, stretched and rumpled 1.5 mm mesh

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "common/errors.hpp"
 #include "common/table2d.hpp"
 
@@ -51,4 +54,32 @@ TEST(Table2D, BilinearIsExactOnBilinearFunction) {
   EXPECT_NEAR(t(-1.0, 0.0), 1.0, 1e-12);        // clamped below
   EXPECT_NEAR(t(1.5, 0.0), 1 + 2 * 1.5, 1e-12);  // linear above
   EXPECT_THROW(Table2D(0, 1, 2, 0, 1, 2, {1, 2, 3}, Outside::clamp, Outside::clamp), InputError);
+}
+
+TEST(Tables, FourLanesGiveTheScalarLookUps) {
+  // points below, inside (on and between grid points), at the last point and above, for each
+  // pair of outside policies; a NaN lane stays NaN without disturbing the others
+  const std::vector<double> pts = {-0.7, -1e-17, 0.0, 0.2, 0.5, 0.75, 0.999999, 1.0, 1.3, 4.0};
+  for (Outside below : {Outside::clamp, Outside::linear})
+    for (Outside above : {Outside::clamp, Outside::linear}) {
+      const Table1D t(0.0, 0.5, {0.0, 1.0, 4.0}, below, above);
+      const Table2D u(0.0, 0.5, 3, -0.2, 0.6, 2, {0, 1, 3, 2, 5, -1}, below, above);
+      for (std::size_t a = 0; a + 3 < pts.size(); ++a) {
+        const wovenform::Lanes x{pts[a], pts[a + 1], pts[a + 2], pts[a + 3]};
+        const wovenform::Lanes y{pts[pts.size() - 1 - a], pts[a], pts[a + 3], pts[(a + 5) % pts.size()]};
+        const wovenform::Lanes v = t(x), w = u(x, y);
+        for (int l = 0; l < wovenform::lane_count; ++l) {
+          EXPECT_NEAR(v[l], t(x[l]), 1e-14) << "Table1D at " << x[l];
+          EXPECT_NEAR(w[l], u(x[l], y[l]), 1e-14) << "Table2D at " << x[l] << ", " << y[l];
+        }
+      }
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const wovenform::Lanes v = t(wovenform::Lanes{0.3, nan, 0.6, 2.0});
+      EXPECT_TRUE(std::isnan(v[1]));
+      EXPECT_NEAR(v[2], t(0.6), 1e-14);
+      const wovenform::Lanes w = u(wovenform::Lanes{0.3, 0.3, nan, 0.2}, wovenform::Lanes{nan, 0.1, 0.1, 0.1});
+      EXPECT_TRUE(std::isnan(w[0]));
+      EXPECT_TRUE(std::isnan(w[2]));
+      EXPECT_NEAR(w[1], u(0.3, 0.1), 1e-14);
+    }
 }

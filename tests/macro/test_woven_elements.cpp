@@ -8,6 +8,8 @@
 #include "macro/materials/woven_material.hpp"
 
 using namespace wovenform::macro;
+using wovenform::Lanes;
+using wovenform::lane_count;
 
 namespace {
 // T = k e (e > 0), C = c1 g + c3 |g|^3 sign: both from a potential.

@@ -5,7 +5,7 @@
 /// kernel source (a template on the number type R) serves a single element and a batch.
 #include <cmath>
 
-namespace wovenform::macro {
+namespace wovenform {
 
 using Lanes = double __attribute__((vector_size(32)));
 using LaneMask = long __attribute__((vector_size(32)));  ///< -1 (true) or 0 per lane
@@ -54,4 +54,4 @@ inline Lanes lane_apply(const F& f, Lanes a, Lanes b) {
   return Lanes{f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])};
 }
 
-}  // namespace wovenform::macro
+}  // namespace wovenform
