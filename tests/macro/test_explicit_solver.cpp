@@ -205,9 +205,11 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
     const double ga = zone_mean(model.mesh, rec.elements[i], 'A', W, H, 2.5);
     std::printf("bias extension d = %6.2f mm: ideal %5.2f deg, zone C %5.2f, B %5.2f (ideal %5.2f), A %5.2f\n", d,
                 ideal * deg, gc * deg, gb * deg, 0.5 * ideal * deg, ga * deg);
-    // The discrete net does not shear zone C uniformly (more at its corners near zone A, less
-    // at the centre): its mean runs 3-5 % below the ideal at every angle (1.2 deg at 38 deg),
-    // not within the 0.5 deg first hoped for; see the closing note.
+    // Zone C's mean runs 3-5 % below the ideal at every angle (1.2 deg at 38 deg) and zone B
+    // 2-5 % above half of it: with a shear stiffness the net moves shear from C into B (the
+    // three-zone field is the mechanism of a net without one). Not a discretisation error:
+    // halving the elements (5 -> 2.5 mm) gives 36.75 instead of 36.77 deg at 37.93 ideal; the
+    // shape of C(gamma) moves it (linear law 36.98, c3 = 10: 35.72 deg; measured Dec 2026).
     EXPECT_NEAR(gc / ideal, 1.0, 0.05) << "zone C at d = " << d << " mm";
     EXPECT_LT(gc, ideal) << "zone C at d = " << d << " mm";
     if (ideal > 5 / deg) {
