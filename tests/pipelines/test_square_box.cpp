@@ -28,8 +28,10 @@ TEST(SquareBox, CoarseRunIsSymmetricBalancedAndQuasiStatic) {
   EXPECT_GT(s["max_shear_angle_deg"].get<double>(), 30.0);  // the corners shear
 
   // quadrants: mean and largest |gamma| of each quadrant; element by element the mirror images
-  // differ more (not explained yet: flange in-plane buckling picking a side by round-off is the
-  // suspect), which is printed but not asserted
+  // differ more, which is printed but not asserted: the wrinkling die corners and the blank's
+  // free corners are a bifurcation that round-off decides. Changing the friction from 0.2 to
+  // 0.2000001 moves 9 of these 900 elements by more than 3 deg (10 deg at most), all there
+  // (wrinkle indicator up to 34 deg), and the mean |change| is 0.45 deg (measured Dec 2026).
   const auto mesh = wovenform::macro::load_scene(dir + "/box.json").model.mesh;
   const auto e = wovenform::common::read_csv(dir + "/out/elements.csv");
   const auto g = wovenform::common::column_as_double(e, "shear_angle_deg", "elements.csv");
@@ -59,8 +61,8 @@ TEST(SquareBox, CoarseRunIsSymmetricBalancedAndQuasiStatic) {
       spread_top = std::max(spread_top, std::abs(top[a] - top[b]));
     }
   EXPECT_LT(spread_mean, 0.5) << "quadrant means " << mean[0] << " " << mean[1] << " " << mean[2] << " " << mean[3];
-  // the quadrant maxima differ by up to 1.2 deg on this mesh (element-wise up to 6.5 deg): the
-  // symmetry is broken locally; recorded in the closing note, bounded loosely here
+  // the quadrant maxima differ by up to 1.2 deg on this mesh (element-wise up to 6.5 deg), both
+  // at the wrinkling corners (above); bounded loosely here
   EXPECT_LT(spread_top, 2.0) << "quadrant maxima " << top[0] << " " << top[1] << " " << top[2] << " " << top[3];
   double worst = 0;
   for (std::size_t i = 0; i < c.size(); ++i) {
