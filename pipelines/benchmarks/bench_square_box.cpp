@@ -37,4 +37,4 @@ void BM_SquareBox(benchmark::State& state) {
 }  // namespace
 
 // element size in tenths of mm, threads
-BENCHMARK(BM_SquareBox)->Args({50, 1})->Args({30, 1})->Args({30, 2})->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_SquareBox)->Args({50, 1})->Args({30, 1})->Args({30, 2})->Args({15, 2})->Iterations(1)->Unit(benchmark::kSecond);
