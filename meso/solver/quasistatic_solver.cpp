@@ -284,8 +284,12 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       // the reactions are damping forces, not the material's. (The first interval holds the
       // release of the contact state at rest.)
       const double put_in = Wabs;
-      if (opt.max_damping_share > 0 && next_record > 3 &&
-          Wd - Wd_record > opt.max_damping_share * (put_in - put_in_record)) {
+      rec.damping_share = (Wd - Wd_record) / std::max(put_in - put_in_record, 1e-300);
+      rec.kinetic_share = KE / std::max(stored, 1e-300);
+      const bool damped = opt.max_damping_share > 0 && next_record > 3 &&
+                          Wd - Wd_record > opt.max_damping_share * (put_in - put_in_record);
+      rec.quasi_static = !damped && !(lam > 0.05 && opt.max_kinetic_share > 0 && rec.kinetic_share > opt.max_kinetic_share);
+      if (damped && opt.stop_when_dynamic) {
         std::ostringstream s;
         s << "explicit quasi-static: not quasi-static at step " << n << " (load factor " << lam
           << "): since the last recorded state the damping dissipated " << Wd - Wd_record
@@ -301,6 +305,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     }
     if (n == total && hold_steps > 0) {
       rec.hold = true;
+      rec.kinetic_share = KE / std::max(stored, 1e-300);
+      rec.quasi_static = !(opt.max_kinetic_share > 0 && rec.kinetic_share > opt.max_kinetic_share);
       Eigen::VectorXd d = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(pres.size()));
       Eigen::VectorXd e = d;
       for (size_t k = 0; k < pres.size(); ++k)

@@ -47,9 +47,15 @@ struct QuasiStaticOptions {
   /// Length of the moving average of the fluctuation rate that the damping leaves alone, as a
   /// fraction of the ramp (0: damp the whole fluctuation rate).
   double trend_fraction = 0.01;
-  /// The run stops (NumericalError) when, between two recorded states (from the third on), the
-  /// damping work exceeds this share of the work put in (0: no check).
+  /// Between two recorded states (from the third on) the damping work may take at most this
+  /// share of the work put in (0: no check); beyond it the cell is driven faster than it
+  /// relaxes. stop_when_dynamic: the run stops (NumericalError); otherwise the record is flagged
+  /// (QuasiStaticRecord::quasi_static) and the run goes on.
   double max_damping_share = 0.1;
+  /// A record also counts as dynamic when its kinetic energy exceeds this share of the stored
+  /// energy (flag only; it never stops a run).
+  double max_kinetic_share = 0.05;
+  bool stop_when_dynamic = true;
 };
 
 /// A recorded state (also the final one after the hold).
@@ -63,6 +69,10 @@ struct QuasiStaticRecord {
   double affine_work = 0;       ///< work of the imposed affine motion of the free dofs [mJ]
   double damping_work = 0;      ///< work of the damping forces [mJ]
   bool hold = false;            ///< the state after the hold
+  /// Quality of a record: damping work over the work put in since the previous record (0 for
+  /// the hold), kinetic over stored energy, and whether both are within the options' limits.
+  double damping_share = 0, kinetic_share = 0;
+  bool quasi_static = true;
 };
 
 struct QuasiStaticReport {

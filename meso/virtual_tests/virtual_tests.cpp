@@ -97,14 +97,18 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
           solve_quasistatic(*model, macro_path(H), opt, [&](const QuasiStaticRecord& r) {
             if (r.hold) {  // the held end state replaces the end of the ramp
               for (auto* v : {&res.eps11, &res.eps22, &res.t11_N, &res.t22_N, &res.gamma_rad,
-                              &res.couple_Nmm})
+                              &res.couple_Nmm, &res.record_kinetic_share, &res.record_damping_share})
                 if (!v->empty()) v->pop_back();
+              if (!res.record_quasi_static.empty()) res.record_quasi_static.pop_back();
               --res.increments;
             }
             res.explicit_steps = r.step;
             res.damping_work_mJ = r.damping_work;
             res.kinetic_mJ = r.kinetic;
             take_state(r.load_factor);
+            res.record_kinetic_share.push_back(r.kinetic_share);
+            res.record_damping_share.push_back(r.damping_share);
+            res.record_quasi_static.push_back(r.quasi_static);
             res.driver_work_mJ = r.driver_work;  // per step, more accurate than per record
             if (progress) {
               IncrementReport ir;
@@ -118,6 +122,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
       res.kinetic_to_internal_max = rep.kinetic_to_internal_max;
       res.hold_change = rep.hold_change;
       res.explicit_steps = rep.steps;
+      res.dynamic_records = static_cast<int>(std::count(res.record_quasi_static.begin(), res.record_quasi_static.end(), false));
       res.assembly_s = rep.element_s;
       res.contact_search_s = rep.contact_search_s;
     }
@@ -168,6 +173,23 @@ nlohmann::json LoadCaseResult::to_json() const {
     j["kinetic_energy_mJ"] = kinetic_mJ;
     j["kinetic_to_internal_max"] = kinetic_to_internal_max;
     j["hold_reaction_change"] = hold_change;
+    j["dynamic_records"] = dynamic_records;
+    nlohmann::json recs = nlohmann::json::array();
+    for (std::size_t i = 0; i < record_quasi_static.size(); ++i) {
+      nlohmann::json q;
+      if (name == "shear" && i < gamma_rad.size()) {
+        q["shear_angle_deg"] = gamma_rad[i] * 180 / M_PI;
+        q["couple_Nmm"] = couple_Nmm[i];
+      } else if (i < eps11.size()) {
+        q["eps11"] = eps11[i];
+        q["eps22"] = eps22[i];
+      }
+      q["kinetic_to_stored"] = record_kinetic_share[i];
+      q["damping_share"] = record_damping_share[i];
+      q["quasi_static"] = static_cast<bool>(record_quasi_static[i]);
+      recs.push_back(q);
+    }
+    j["records"] = recs;
     j["contact_search_s"] = contact_search_s;
   }
   j["wall_time_s"] = wall_s;
@@ -240,6 +262,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   }
   s.explicit_biaxial.steps = v.at("explicit_steps_biaxial");
   s.explicit_shear.steps = v.at("explicit_steps_shear");
+  s.explicit_shear.stop_when_dynamic = v.at("explicit_shear_when_dynamic") == "stop";
   s.grid_points = v.at("grid_points");
   s.shear_points = v.at("shear_points");
   return s;
@@ -410,6 +433,10 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
         << shear->method << ", reached " << g.back() * 180 / M_PI << " deg of "
         << spec.shear_max_rad * 180 / M_PI << " deg (" << lifted
         << " points lifted to the running maximum); linear extrapolation above";
+  if (shear->dynamic_records > 0)
+    notes << "; NOT QUASI-STATIC at " << shear->dynamic_records << " of " << shear->record_quasi_static.size()
+          << " shear records (damping > 10 % of the work in, or kinetic > 5 % of stored energy: "
+          << "summary.json records[].quasi_static)";
   t.provenance["method"] = notes.str();
   return t;
 }

@@ -60,6 +60,11 @@ struct LoadCaseResult {
   int explicit_steps = 0;
   double damping_work_mJ = 0, kinetic_mJ = 0, kinetic_to_internal_max = 0;
   double hold_change = 0;           ///< explicit: relative change of the reactions in the hold
+  /// explicit, per recorded state: kinetic/stored energy, damping work over the work put in
+  /// since the previous record, quasi-static or not (QuasiStaticRecord)
+  std::vector<double> record_kinetic_share, record_damping_share;
+  std::vector<bool> record_quasi_static;
+  int dynamic_records = 0;
   double contact_search_s = 0;
   double max_penetration_mm = 0;
   double internal_energy_mJ = 0, hourglass_energy_mJ = 0, contact_energy_mJ = 0;

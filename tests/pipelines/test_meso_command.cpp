@@ -66,7 +66,8 @@ TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
     j["virtual_tests"]["explicit_steps_biaxial"] = 1000;
     j["virtual_tests"]["increments_shear"] = 12;
     j["virtual_tests"]["explicit_steps_shear"] = 12000;
-    // The default stiff contact: the shear jams at 10-15 deg (see the schema's penalty_N_mm3).
+    // The default stiff contact: the shear jams at 10-15 deg (see the schema's penalty_N_mm3),
+    // and the default explicit_shear_when_dynamic "stop" ends the case there.
   });
   std::string err;
   ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 3) << err;
@@ -90,6 +91,50 @@ TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
   EXPECT_EQ(ok, 2);
   EXPECT_FALSE(fs::exists(d + "/out/tables.h5"));  // not a finished set
   EXPECT_TRUE(fs::exists(d + "/out/tables_partial.h5"));
+}
+
+TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
+  // The same cell and contact as above, with explicit_shear_when_dynamic = "flag": the shear
+  // goes on through the snap at 10-15 deg, summary.json marks those records and the table's
+  // method says so.
+  const std::string d = tmp_dir("flag");
+  const std::string w = write_weave(d, [](nlohmann::json& j) {
+    j["virtual_tests"]["k_values"] = {0, "inf"};
+    j["virtual_tests"]["explicit_steps_biaxial"] = 1000;
+    j["virtual_tests"]["increments_shear"] = 12;
+    j["virtual_tests"]["shear_max_deg"] = 24;
+    j["virtual_tests"]["explicit_steps_shear"] = 4800;
+    j["virtual_tests"]["explicit_shear_when_dynamic"] = "flag";
+  });
+  std::string err;
+  ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 0) << err;
+  std::ifstream in(d + "/out/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["status"], "ok");
+  const nlohmann::json* shear = nullptr;
+  for (const auto& c : s["load_cases"])
+    if (c["name"] == "shear") shear = &c;
+  ASSERT_NE(shear, nullptr);
+  EXPECT_EQ((*shear)["status"], "ok");
+  EXPECT_NEAR((*shear)["shear_angle_reached_deg"].get<double>(), 24.0, 1e-6);
+  const auto& recs = (*shear)["records"];
+  ASSERT_EQ(recs.size(), (*shear)["increments"].get<std::size_t>());
+  int dynamic = 0;
+  for (const auto& r : recs) {
+    const bool qs = r["quasi_static"];
+    const bool over = r["damping_share"].get<double>() > 0.1 || r["kinetic_to_stored"].get<double>() > 0.05;
+    if (!qs) {
+      EXPECT_TRUE(over) << r.dump();  // flagged for a reason
+    }
+    if (r["shear_angle_deg"].get<double>() > 4 && r["kinetic_to_stored"].get<double>() > 0.05) {
+      EXPECT_FALSE(qs) << r.dump();  // and whenever the kinetic energy is high
+    }
+    if (!qs) ++dynamic;
+  }
+  EXPECT_GT(dynamic, 0);
+  EXPECT_EQ((*shear)["dynamic_records"].get<int>(), dynamic);
+  EXPECT_NE(s["key_results"]["tables_method"].get<std::string>().find("NOT QUASI-STATIC"), std::string::npos);
+  EXPECT_TRUE(fs::exists(d + "/out/tables.h5"));
 }
 
 TEST(MesoCommand, ShippedWeavesValidateWithMaterialKeys) {
