@@ -40,21 +40,21 @@ template <class R, class Tension, class Shear>
 inline PointState<R> quad_forces_lanes(const QuadRefT<R>& r, const R (&x)[3][4], const Tension& tension,
                                        const Shear& shear, R (&f)[3][4]) {
   // yarn vectors j: unit directions u, inverse stretches il, log strains e
-  R u[3][4], il[4], e[4];
+  R u[3][4], l[4], il[4], e[4];
   for (int j = 0; j < 4; ++j)
     for (int d = 0; d < 3; ++d)
       u[d][j] = r.c[j][0] * x[d][0] + r.c[j][1] * x[d][1] + r.c[j][2] * x[d][2] + r.c[j][3] * x[d][3];
   bool far = false;
   for (int j = 0; j < 4; ++j) {
-    const R l = lane_sqrt(u[0][j] * u[0][j] + u[1][j] * u[1][j] + u[2][j] * u[2][j]);
-    il[j] = 1.0 / l;
+    l[j] = lane_sqrt(u[0][j] * u[0][j] + u[1][j] * u[1][j] + u[2][j] * u[2][j]);
+    il[j] = 1.0 / l[j];
     for (int d = 0; d < 3; ++d) u[d][j] *= il[j];
-    const R sl = (l - 1.0) / (l + 1.0);
+    const R sl = (l[j] - 1.0) / (l[j] + 1.0);
     far = far || lane_any(lane_abs(sl) > yarn_log_series_limit);
     e[j] = yarn_log_series(sl);
   }
   if (far)  // a yarn beyond the series' range (rare): std::log for all
-    for (int j = 0; j < 4; ++j) e[j] = lane_apply([](double v, double) { return yarn_log(1.0 / v); }, il[j], il[j]);
+    for (int j = 0; j < 4; ++j) e[j] = lane_apply([](double v, double) { return yarn_log(v); }, l[j], l[j]);
   // sampling points p = 2a + b: warp vector jw = b, weft vector jf = 2 + a
   constexpr int jw[4] = {0, 1, 0, 1}, jf[4] = {2, 2, 3, 3};
   R F[3][4] = {};  // force vector of yarn vector j: node k receives c[j][k] F_j

@@ -52,7 +52,7 @@ struct PolynomialShear {  ///< C = sum_i c_i |g|^i sign(g), i = 1..n (inline law
   template <class R>  // double or Lanes (common/lanes.hpp)
   R operator()(R g) const {
     const R a = lane_abs(g);
-    R v = 0.0 * a, p = a;
+    R v{}, p = a;
     for (double ci : c) {
       v += ci * p;
       p *= a;
