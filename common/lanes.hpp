@@ -41,8 +41,6 @@ inline R lane_copysign(R a, R s) {
 }
 inline bool lane_any(bool m) { return m; }
 inline bool lane_any(LaneMask m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
-inline double lane_get(double v, int) { return v; }
-inline double lane_get(Lanes v, int i) { return v[i]; }
 
 /// f(a, b) lane by lane, for the material laws (scalar functions of scalar arguments).
 template <class F>

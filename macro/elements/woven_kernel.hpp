@@ -93,23 +93,26 @@ struct PointState {
 };
 using WovenPointState = PointState<double>;
 
-/// The two force vectors of one sampling point: node k receives c1_k * A + c2_k * B.
-/// Returns the point state. u1, u2 unit yarn directions, l1, l2 stretches.
-template <class Tension, class Shear>
-inline WovenPointState woven_point(Vec3 u1, double inv_l1, double e1, Vec3 u2, double inv_l2, double e2,
-                                   double w1, double w2, double wc, double theta0,
-                                   const Tension& tension, const Shear& shear, Vec3& A, Vec3& B) {
-  const double cs = std::clamp(dot(u1, u2), -1.0, 1.0);
-  const double inv_sn = 1.0 / std::sqrt(std::max(1.0 - cs * cs, 1e-24));
+/// The force coefficients of one sampling point (R = double, or Lanes for a batch): with unit
+/// yarn directions u1, u2 and cs = u1 . u2 their cosine, the point's force vectors are
+/// A = a1 u1 + b1 u2 (on the warp vector G1) and B = a2 u2 + b2 u1 (on G2), and node k receives
+/// c1_k A + c2_k B. il1, il2 inverse stretches, e1, e2 log strains.
+template <class R>
+struct PointForce {
+  R a1, b1, a2, b2;
+  PointState<R> state;
+};
+template <class R, class Tension, class Shear>
+inline PointForce<R> woven_point(R cos_u1_u2, R il1, R e1, R il2, R e2, R w1, R w2, R wc, R theta0,
+                                 const Tension& tension, const Shear& shear) {
+  const R cs = lane_clamp(cos_u1_u2, -1.0, 1.0);
+  const R isn = 1.0 / lane_sqrt(lane_max(1.0 - cs * cs, 1e-24));
   // theta = acos(cs) = pi/2 - asin(cs)
-  const double gamma = theta0 - 0.5 * std::numbers::pi + yarn_asin(cs);
-  const double T11 = tension.t11(e1, e2), T22 = tension.t22(e1, e2);
-  const double cc = wc * shear(gamma) * inv_sn;
-  const double b1 = cc * inv_l1, b2 = cc * inv_l2;
-  const double a1 = w1 * T11 - b1 * cs, a2 = w2 * T22 - b2 * cs;
-  A = a1 * u1 + b1 * u2;
-  B = a2 * u2 + b2 * u1;
-  return {e1, e2, gamma, T11, T22};
+  const R gamma = theta0 - 0.5 * std::numbers::pi + yarn_asin(cs);
+  const R t11 = law_t11(tension, e1, e2), t22 = law_t22(tension, e1, e2);
+  const R cc = wc * law_shear(shear, gamma) * isn;
+  const R b1 = cc * il1, b2 = cc * il2;
+  return {w1 * t11 - b1 * cs, b1, w2 * t22 - b2 * cs, b2, {e1, e2, gamma, t11, t22}};
 }
 
 }  // namespace wovenform::macro

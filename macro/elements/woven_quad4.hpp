@@ -35,7 +35,6 @@ QuadBatch make_quad_batch(const QuadRef* r, int count);
 
 /// Internal nodal forces f[component][node] (gradient of the stored energy) of one element or a
 /// batch at positions x[component][node]. Returns the mean of the four points' state.
-/// The arithmetic is that of woven_point.
 template <class R, class Tension, class Shear>
 inline PointState<R> quad_forces_lanes(const QuadRefT<R>& r, const R (&x)[3][4], const Tension& tension,
                                        const Shear& shear, R (&f)[3][4]) {
@@ -61,22 +60,17 @@ inline PointState<R> quad_forces_lanes(const QuadRefT<R>& r, const R (&x)[3][4],
   PointState<R> mean;
   for (int p = 0; p < 4; ++p) {
     const int i = jw[p], k = jf[p];
-    const R cs = lane_clamp(u[0][i] * u[0][k] + u[1][i] * u[1][k] + u[2][i] * u[2][k], -1.0, 1.0);
-    const R isn = 1.0 / lane_sqrt(lane_max(1.0 - cs * cs, 1e-24));
-    const R gam = r.theta0[p] - 0.5 * std::numbers::pi + yarn_asin(cs);
-    const R t11 = law_t11(tension, e[i], e[k]), t22 = law_t22(tension, e[i], e[k]);
-    const R cc = r.wc[p] * law_shear(shear, gam) * isn;
-    const R b1 = cc * il[i], b2 = cc * il[k];
-    const R a1 = r.w1[p] * t11 - b1 * cs, a2 = r.w2[p] * t22 - b2 * cs;
+    const PointForce<R> pf = woven_point(u[0][i] * u[0][k] + u[1][i] * u[1][k] + u[2][i] * u[2][k], il[i], e[i],
+                                         il[k], e[k], r.w1[p], r.w2[p], r.wc[p], r.theta0[p], tension, shear);
     for (int d = 0; d < 3; ++d) {
-      F[d][i] += a1 * u[d][i] + b1 * u[d][k];
-      F[d][k] += a2 * u[d][k] + b2 * u[d][i];
+      F[d][i] += pf.a1 * u[d][i] + pf.b1 * u[d][k];
+      F[d][k] += pf.a2 * u[d][k] + pf.b2 * u[d][i];
     }
-    mean.e11 += 0.25 * e[i];
-    mean.e22 += 0.25 * e[k];
-    mean.gamma += 0.25 * gam;
-    mean.t11 += 0.25 * t11;
-    mean.t22 += 0.25 * t22;
+    mean.e11 += 0.25 * pf.state.e11;
+    mean.e22 += 0.25 * pf.state.e22;
+    mean.gamma += 0.25 * pf.state.gamma;
+    mean.t11 += 0.25 * pf.state.t11;
+    mean.t22 += 0.25 * pf.state.t22;
   }
   for (int d = 0; d < 3; ++d)
     for (int n = 0; n < 4; ++n)

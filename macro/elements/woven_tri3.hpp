@@ -24,12 +24,13 @@ inline WovenPointState tri_forces(const TriRef& r, const Vec3* x, const Tension&
   Vec3 g1 = r.c1[0] * x[0] + r.c1[1] * x[1] + r.c1[2] * x[2];
   Vec3 g2 = r.c2[0] * x[0] + r.c2[1] * x[1] + r.c2[2] * x[2];
   const double l1 = norm(g1), l2 = norm(g2);
-  Vec3 A, B;
   const double il1 = 1.0 / l1, il2 = 1.0 / l2;
-  const WovenPointState s = woven_point(il1 * g1, il1, yarn_log(l1), il2 * g2, il2, yarn_log(l2), r.w1,
-                                        r.w2, r.wc, r.theta0, tension, shear, A, B);
+  const Vec3 u1 = il1 * g1, u2 = il2 * g2;
+  const PointForce<double> p = woven_point(dot(u1, u2), il1, yarn_log(l1), il2, yarn_log(l2), r.w1, r.w2,
+                                           r.wc, r.theta0, tension, shear);
+  const Vec3 A = p.a1 * u1 + p.b1 * u2, B = p.a2 * u2 + p.b2 * u1;
   for (int k = 0; k < 3; ++k) f[k] = r.c1[k] * A + r.c2[k] * B;
-  return s;
+  return p.state;
 }
 
 template <class Tension, class Shear>
