@@ -174,15 +174,19 @@ nlohmann::json LoadCaseResult::to_json() const {
     j["kinetic_to_internal_max"] = kinetic_to_internal_max;
     j["hold_reaction_change"] = hold_change;
     j["dynamic_records"] = dynamic_records;
+    // the curves start with the state at rest, the records are the states after it
     nlohmann::json recs = nlohmann::json::array();
-    for (std::size_t i = 0; i < record_quasi_static.size(); ++i) {
+    const std::size_t nrec = record_quasi_static.size();
+    for (std::size_t i = 0; i < nrec; ++i) {
       nlohmann::json q;
-      if (name == "shear" && i < gamma_rad.size()) {
-        q["shear_angle_deg"] = gamma_rad[i] * 180 / M_PI;
-        q["couple_Nmm"] = couple_Nmm[i];
-      } else if (i < eps11.size()) {
-        q["eps11"] = eps11[i];
-        q["eps22"] = eps22[i];
+      if (name == "shear" && gamma_rad.size() >= nrec) {
+        const std::size_t c = i + gamma_rad.size() - nrec;
+        q["shear_angle_deg"] = gamma_rad[c] * 180 / M_PI;
+        q["couple_Nmm"] = couple_Nmm[c];
+      } else if (name != "shear" && eps11.size() >= nrec) {
+        const std::size_t c = i + eps11.size() - nrec;
+        q["eps11"] = eps11[c];
+        q["eps22"] = eps22[c];
       }
       q["kinetic_to_stored"] = record_kinetic_share[i];
       q["damping_share"] = record_damping_share[i];
