@@ -160,7 +160,8 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
         {"C_Nmm_at_40deg", t.c_Nmm(40 * M_PI / 180)},
         {"C_Nmm_at_60deg", t.c_Nmm(60 * M_PI / 180)},
         {"shear_angle_reached_deg", t.c_Nmm.x_last() * 180 / M_PI},
-        {"tables_method", t.provenance["method"]}};
+        {"tables_method", t.provenance["method"]},
+        {"tension_potential", t.provenance["tension_potential"]}};
   } catch (const std::exception& e) {
     table_error = e.what();
     summary["tables_error"] = table_error;

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "common/lanes.hpp"
+#include "common/tension_potential.hpp"
 
 namespace wovenform::macro {
 
@@ -68,6 +69,13 @@ inline R law_t22(const Law& t, R e1, R e2) {
   if constexpr (requires { { t.t22(e1, e2) } -> std::same_as<R>; }) return t.t22(e1, e2);
   else return lane_apply([&](double a, double b) { return t.t22(a, b); }, e1, e2);
 }
+/// Both tensions; a law that has tensions(e1, e2, il1, il2) (il the inverse stretches) gives them
+/// at once.
+template <class Law, class R>
+inline common::TensionPair<R> law_tensions(const Law& t, R e1, R e2, R il1, R il2) {
+  if constexpr (requires { t.tensions(e1, e2, il1, il2); }) return t.tensions(e1, e2, il1, il2);
+  else return {law_t11(t, e1, e2), law_t22(t, e1, e2)};
+}
 template <class Law, class R>
 inline R law_shear(const Law& c, R g) {
   if constexpr (requires { { c(g) } -> std::same_as<R>; }) return c(g);
@@ -109,7 +117,8 @@ inline PointForce<R> woven_point(R cos_u1_u2, R il1, R e1, R il2, R e2, R w1, R 
   const R isn = 1.0 / lane_sqrt(lane_max(1.0 - cs * cs, 1e-24));
   // theta = acos(cs) = pi/2 - asin(cs)
   const R gamma = theta0 - 0.5 * std::numbers::pi + yarn_asin(cs);
-  const R t11 = law_t11(tension, e1, e2), t22 = law_t22(tension, e1, e2);
+  const common::TensionPair<R> tt = law_tensions(tension, e1, e2, il1, il2);
+  const R t11 = tt.t11, t22 = tt.t22;
   const R cc = wc * law_shear(shear, gamma) * isn;
   const R b1 = cc * il1, b2 = cc * il2;
   return {w1 * t11 - b1 * cs, b1, w2 * t22 - b2 * cs, b2, {e1, e2, gamma, t11, t22}};

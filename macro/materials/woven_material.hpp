@@ -5,10 +5,12 @@
 /// Yarns carry no compression unless a table says otherwise; C is odd in gamma.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/material_tables.hpp"
+#include "common/tension_potential.hpp"
 #include "common/lanes.hpp"
 
 namespace wovenform::macro {
@@ -29,7 +31,7 @@ struct LinearTension {  ///< T = k e for e > 0, else 0 (inline law "linear_N_per
   double max_tangent_2() const { return k2; }
 };
 
-struct TableTension {  ///< bilinear tables over (e11, e22)
+struct TableTension {  ///< bilinear tables over (e11, e22), as given (may not be a potential)
   const common::Table2D* T11 = nullptr;
   const common::Table2D* T22 = nullptr;
   double t11(double e1, double e2) const { return (*T11)(e1, e2); }
@@ -44,6 +46,23 @@ struct TableTension {  ///< bilinear tables over (e11, e22)
   double max_dt11 = 0, max_dt22 = 0;
   double max_tangent_1() const { return max_dt11; }
   double max_tangent_2() const { return max_dt22; }
+};
+
+/// The tables through their potential (common/tension_potential.hpp): conservative forces and
+/// a symmetric tangent whatever the tables' cross slopes.
+struct PotentialTension {
+  const common::TensionPotential* psi = nullptr;
+  template <class R>
+  common::TensionPair<R> tensions(R e1, R e2, R il1, R il2) const {
+    return psi->tensions(e1, e2, il1, il2);
+  }
+  double t11(double e1, double e2) const { return psi->tensions(e1, e2).t11; }
+  double t22(double e1, double e2) const { return psi->tensions(e1, e2).t22; }
+  /// Tangent bound for the stable step (Gershgorin rows over the grid and one cell beyond).
+  double dt11(double, double) const { return psi->max_row_tangent_1(); }
+  double dt22(double, double) const { return psi->max_row_tangent_2(); }
+  double max_tangent_1() const { return psi->max_row_tangent_1(); }
+  double max_tangent_2() const { return psi->max_row_tangent_2(); }
 };
 
 /// Shear laws, odd in gamma: C(-g) = -C(g).
@@ -79,7 +98,9 @@ struct TableShear {  ///< C(|g|) from a table on g >= 0, odd extension
 
 /// A woven material: either inline laws or tables, plus the cell size and areal density.
 struct WovenMaterial {
-  enum class TensionKind { linear, table } tension_kind = TensionKind::linear;
+  /// linear: inline law; table: the tension tables interpolated bilinearly as given; potential:
+  /// the tables through their potential (the default for tables read from a scene).
+  enum class TensionKind { linear, table, potential } tension_kind = TensionKind::linear;
   enum class ShearKind { polynomial, table } shear_kind = ShearKind::polynomial;
   LinearTension linear;
   PolynomialShear polynomial;
@@ -97,6 +118,10 @@ struct WovenMaterial {
     return {&a, &b, a.max_abs_slope_x() + a.max_abs_slope_y(),
             b.max_abs_slope_y() + b.max_abs_slope_x()};
   }
+  /// Builds the potential of `tables` and selects it (TensionKind::potential).
+  void use_tension_potential();
+  std::shared_ptr<const common::TensionPotential> potential;  ///< with TensionKind::potential
+  PotentialTension potential_tension() const { return {potential.get()}; }
   TableShear table_shear() const { return {&tables.c_Nmm}; }
   /// Largest tension tangent per unit width [N/mm] of both families (stable time step).
   double max_tension_stiffness_N_per_mm() const;

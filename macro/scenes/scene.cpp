@@ -65,8 +65,10 @@ WovenMaterial load_material(const json& m, const std::string& file) {
     mat.tension_kind = WovenMaterial::TensionKind::linear;
     const double k = m["tension"]["linear_N_per_yarn"].get<double>();
     mat.linear = {k, k};
-  } else {
+  } else if (m.value("tension_interpolation", std::string("potential")) == "bilinear") {
     mat.tension_kind = WovenMaterial::TensionKind::table;
+  } else {
+    mat.tension_kind = WovenMaterial::TensionKind::potential;  // built below, with the spacings
   }
   if (inline_s) {
     mat.shear_kind = WovenMaterial::ShearKind::polynomial;
@@ -84,6 +86,12 @@ WovenMaterial load_material(const json& m, const std::string& file) {
   if (m.contains("warp_spacing_mm")) mat.warp_spacing_mm = m["warp_spacing_mm"].get<double>();
   if (m.contains("weft_spacing_mm")) mat.weft_spacing_mm = m["weft_spacing_mm"].get<double>();
   mat.areal_density_t_per_mm2 = m["areal_density_g_per_m2"].get<double>() * 1e-12;  // g/m^2 -> t/mm^2
+  if (mat.tension_kind == WovenMaterial::TensionKind::potential) {
+    mat.potential = std::make_shared<const common::TensionPotential>(
+        mat.tables.t11_N, mat.tables.t22_N, mat.warp_spacing_mm, mat.weft_spacing_mm,
+        resolve(m.at("tables").get<std::string>(), file));
+    mat.description += "; " + mat.potential->misfit_text();
+  }
   return mat;
 }
 

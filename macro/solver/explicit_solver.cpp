@@ -20,14 +20,16 @@ using common::seconds_between;
 /// Calls f(tension, shear) with the material's laws resolved once (not per element).
 template <class F>
 decltype(auto) with_laws(const WovenMaterial& m, const TableTension& table, F&& f) {
-  using TK = WovenMaterial::TensionKind;
-  using SK = WovenMaterial::ShearKind;
-  if (m.tension_kind == TK::linear) {
-    if (m.shear_kind == SK::polynomial) return f(m.linear, m.polynomial);
-    return f(m.linear, m.table_shear());
+  const auto with_shear = [&](const auto& tension) -> decltype(auto) {
+    if (m.shear_kind == WovenMaterial::ShearKind::polynomial) return f(tension, m.polynomial);
+    return f(tension, m.table_shear());
+  };
+  switch (m.tension_kind) {
+    case WovenMaterial::TensionKind::linear: return with_shear(m.linear);
+    case WovenMaterial::TensionKind::table: return with_shear(table);
+    case WovenMaterial::TensionKind::potential: break;
   }
-  if (m.shear_kind == SK::polynomial) return f(table, m.polynomial);
-  return f(table, m.table_shear());
+  return with_shear(m.potential_tension());
 }
 }  // namespace
 
@@ -51,6 +53,8 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
   }
   const std::size_t nn = mesh.x0.size(), ne = element_count();
   if (mat.tension_kind == WovenMaterial::TensionKind::table) table_tension_ = model_.material.table_tension();
+  if (mat.tension_kind == WovenMaterial::TensionKind::potential && !mat.potential)
+    throw common::InputError("material: tension through the tables' potential, but it was not built");
   x_ = mesh.x0;
   v_.assign(nn, {0, 0, 0});
   f_int_.assign(nn, {0, 0, 0});
@@ -516,8 +520,8 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
          << " s (element " << e_ctrl << "), factor " << settings_.time_step_factor
          << (W_int < -0.5 * KE && W_int < 0
                  ? ". The internal energy is negative: the material gave back more work than it took "
-                   "(tension tables whose T11 and T22 are not the slopes of one potential, or far "
-                   "outside their grid)."
+                   "(tension tables whose T11 and T22 are not the slopes of one potential, taken "
+                   "as given by material.tension_interpolation = \"bilinear\"; or far outside their grid)."
                  : ". Lower solver.time_step_factor (<= 0.9) or add mass scaling.");
       throw common::NumericalError(os.str());
     }

@@ -9,6 +9,7 @@
 
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
+#include "common/tension_potential.hpp"
 #include "meso/solver/macro_loads.hpp"
 
 namespace wovenform::meso {
@@ -442,6 +443,19 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
           << " shear records (damping > 10 % of the work in, or kinetic > 5 % of stored energy: "
           << "summary.json records[].quasi_static)";
   t.provenance["method"] = notes.str();
+  // What the forming solver will make of the tension tables (it takes them through their
+  // potential by default, and refuses them when that potential is not stable at rest).
+  try {
+    const common::TensionPotential psi(t.t11_N, t.t22_N, t.warp_spacing_mm, t.weft_spacing_mm, "meso tables");
+    std::ostringstream o;
+    o.precision(3);
+    o << psi.misfit_text() << "; stiffness at rest " << psi.rest_stiffness_min() << " .. "
+      << psi.rest_stiffness_max() << " N/mm";
+    t.provenance["tension_potential"] = o.str();
+  } catch (const common::InputError& e) {
+    t.provenance["tension_potential"] = std::string("NOT USABLE as a potential (take them with "
+                                                    "material.tension_interpolation = \"bilinear\"): ") + e.what();
+  }
   return t;
 }
 

@@ -223,17 +223,18 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
 
 namespace {
 /// The strip with tension tables T11 = k e11 + a e22, T22 = k e22 - a e11 (exact on the bilinear
-/// grid, linear outside it): a = 0 is a potential; a != 0 is not (dT11/de22 != dT22/de11), its
-/// tangent has complex eigenvalues k +- i a and free vibrations grow (flutter).
+/// grid, linear outside it; the state at rest a node, as in the meso tables): a = 0 is a
+/// potential; a != 0 is not (dT11/de22 != dT22/de11), its tangent has complex eigenvalues
+/// k +- i a and free vibrations grow (flutter).
 Model coupled_strip(double k, double a) {
   Model model = strip_model(5);
   using wovenform::common::Outside;
   using wovenform::common::Table2D;
   auto T = [&](bool warp) {
     std::vector<double> z;
-    for (double e1 : {-0.1, 0.1})
-      for (double e2 : {-0.1, 0.1}) z.push_back(warp ? k * e1 + a * e2 : k * e2 - a * e1);
-    return Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, z, Outside::linear, Outside::linear);
+    for (double e1 : {-0.1, 0.0, 0.1})
+      for (double e2 : {-0.1, 0.0, 0.1}) z.push_back(warp ? k * e1 + a * e2 : k * e2 - a * e1);
+    return Table2D(-0.1, 0.1, 3, -0.1, 0.1, 3, z, Outside::linear, Outside::linear);
   };
   model.material.tension_kind = WovenMaterial::TensionKind::table;
   model.material.tables.t11_N = T(true);
@@ -265,4 +266,22 @@ TEST(ExplicitSolver, TablesThatAreNotAPotentialStopWithTheNegativeInternalEnergy
     EXPECT_NE(m.find("internal energy is negative"), std::string::npos) << m;
     EXPECT_NE(m.find("not the slopes of one potential"), std::string::npos) << m;
   }
+}
+
+TEST(ExplicitSolver, TheSameTablesThroughTheirPotentialRunWithTheirEnergyBalanced) {
+  // What a scene does by default (material.tension_interpolation = "potential"): the circulating
+  // pair above, taken as the gradient of its least-squares potential, is conservative.
+  SolverSettings s;
+  s.duration_s = 0.01;
+  s.output_count = 4;
+  Model model = coupled_strip(2000, 1000);
+  model.material.use_tension_potential();
+  ExplicitSolver solver(model, s);
+  Recorder rec;
+  const RunSummary sum = solver.run(rec);
+  std::printf("non-potential tables through their potential: balance %.3g, internal %.4g mJ; %s\n",
+              sum.energy_balance_rel_error_max, rec.out.back().internal_energy_mJ,
+              model.material.potential->misfit_text().c_str());
+  EXPECT_LT(sum.energy_balance_rel_error_max, 0.05);
+  EXPECT_GT(rec.out.back().internal_energy_mJ, 0);
 }
