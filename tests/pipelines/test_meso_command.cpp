@@ -12,11 +12,15 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 namespace {
 namespace fs = std::filesystem;
+/// A scratch directory of the running test's own (ctest runs tests of this file side by side).
 std::string tmp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("wovenform_test_meso_" + name);
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() /
+                     ("wovenform_test_meso_" + name + "_" + (info ? info->name() : "x") + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
@@ -186,6 +190,10 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
   }
   scene["process"]["frame_mm"] = 100;
   scene["mesh"]["element_size_mm"] = 20;
+  // Two rays (k = 0, inf) keep this test short; their tables are far from a potential (the
+  // potential nearest to them is a saddle at rest), so the scene takes them as given. The
+  // default (through their potential) refuses them: checked after the two passes.
+  scene["material"]["tension_interpolation"] = "bilinear";
   std::ofstream(d + "/scene.json") << scene.dump(1);
   // A soft contact, with which the short shear ramp of the coarse cell completes (with the
   // default stiff one it jams at 10-15 deg: see the schema's penalty_N_mm3).
@@ -224,4 +232,8 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
     EXPECT_EQ(s["tables_reused"].get<bool>(), pass == 1);
     EXPECT_TRUE(fs::exists(out + "/compare/compare.json"));
   }
+  scene["material"].erase("tension_interpolation");
+  std::ofstream(d + "/scene.json") << scene.dump(1);
+  EXPECT_EQ(run("run " + d + "/pipeline.json -o " + d + "/out2", err), 2) << err;
+  EXPECT_NE(err.find("not stable at rest"), std::string::npos) << err;
 }
