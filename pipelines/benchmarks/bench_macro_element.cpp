@@ -1,4 +1,5 @@
-// Woven element kernel: nanoseconds per element per step (one core), inline laws and tables.
+// Woven element kernel: nanoseconds per element per step (one core), inline laws and tables
+// (bilinear as given, and through their potential).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -78,9 +79,18 @@ void BM_QuadBatchKernel_InlineLaws(benchmark::State& state) { run(state, inline_
 void BM_QuadBatchKernel_DefaultTables(benchmark::State& state) {
   run(state, default_material().table_tension(), default_material().table_shear(), true);
 }
+// the tension tables through their potential (what scenes use by default)
+void BM_QuadKernel_DefaultTablesPotential(benchmark::State& state) {
+  run(state, default_material().potential_tension(), default_material().table_shear(), false);
+}
+void BM_QuadBatchKernel_DefaultTablesPotential(benchmark::State& state) {
+  run(state, default_material().potential_tension(), default_material().table_shear(), true);
+}
 }  // namespace
 
 BENCHMARK(BM_QuadKernel_InlineLaws)->Arg(10000);
 BENCHMARK(BM_QuadKernel_DefaultTables)->Arg(10000);
 BENCHMARK(BM_QuadBatchKernel_InlineLaws)->Arg(10000);
 BENCHMARK(BM_QuadBatchKernel_DefaultTables)->Arg(10000);
+BENCHMARK(BM_QuadKernel_DefaultTablesPotential)->Arg(10000);
+BENCHMARK(BM_QuadBatchKernel_DefaultTablesPotential)->Arg(10000);
