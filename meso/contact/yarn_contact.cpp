@@ -100,7 +100,8 @@ void normal_law(double k, double delta, double g, double& p, double& dp, double&
 }  // namespace
 
 bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
-                          double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal) {
+                          double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
+                          const Eigen::Vector2d& start) {
   // point and tangents of the bilinear face at xi
   Eigen::Vector3d xm, ta, tb;
   auto surface_at = [&](const Eigen::Vector2d& q) {
@@ -116,21 +117,26 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
   // Gauss-Newton for the foot point. On a warped face seen from afar it may not settle in a
   // few iterations: an unsettled xi is no projection (it once gave a node 0.34 mm from a face
   // a "gap" of -0.03 mm, a penetration out of nothing).
-  xi.setZero();
-  bool settled = false;
-  for (int it = 0; it < 20 && !settled; ++it) {
-    surface_at(xi);
-    const Eigen::Vector3d d = p - xm;
-    Eigen::Matrix2d A;
-    A << ta.dot(ta), ta.dot(tb), ta.dot(tb), tb.dot(tb);
-    const Eigen::Vector2d rhs(ta.dot(d), tb.dot(d));
-    const Eigen::Vector2d step = A.ldlt().solve(rhs);
-    if (!step.allFinite()) return false;
-    xi += step;
-    if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face
-    settled = step.norm() < 1e-10;
+  auto iterate = [&](const Eigen::Vector2d& from) {
+    xi = from;
+    for (int it = 0; it < 20; ++it) {
+      surface_at(xi);
+      const Eigen::Vector3d d = p - xm;
+      Eigen::Matrix2d A;
+      A << ta.dot(ta), ta.dot(tb), ta.dot(tb), tb.dot(tb);
+      const Eigen::Vector2d rhs(ta.dot(d), tb.dot(d));
+      const Eigen::Vector2d step = A.ldlt().solve(rhs);
+      if (!step.allFinite()) return false;
+      xi += step;
+      if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face
+      if (step.norm() < 1e-10) return true;
+    }
+    return false;
+  };
+  if (!iterate(start) && (start.isZero() || !iterate(Eigen::Vector2d::Zero()))) {
+    xi.setZero();  // no foot point: the next projection of the pair starts from the centre
+    return false;
   }
-  if (!settled) return false;
   surface_at(xi);
   normal = ta.cross(tb);
   const double nn = normal.norm();
@@ -285,6 +291,7 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
       });
   if (!changed) return false;
   candidates_ = std::move(cand);
+  foot_.assign(candidates_.size(), Eigen::Vector2d::Zero());
   first_.assign(slaves_.size() + 1, 0);
   for (const Candidate& c : candidates_) ++first_[c.slave + 1];
   for (size_t s = 0; s < slaves_.size(); ++s) first_[s + 1] += first_[s];
@@ -382,7 +389,9 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     }
     Hit h;
     h.candidate = c;
-    const bool inside = project(xm, p, h.gap, h.xi, h.normal);
+    if (foot_.size() != candidates_.size()) foot_.assign(candidates_.size(), Eigen::Vector2d::Zero());
+    const bool inside = project(xm, p, h.gap, h.xi, h.normal, foot_[c]);
+    foot_[c] = h.xi;
     const int yarn = faces_[cd.face].yarn;
     int b = 0;
     while (b < nb && bodies[b].yarn != yarn) ++b;

@@ -82,10 +82,13 @@ class YarnContact : public ExtraForm {
   int num_slave_nodes() const { return static_cast<int>(slaves_.size()); }
 
   /// Normal gap of a point x to a master face (outward normal, bilinear projection) [mm], and
-  /// the local coordinates; for tests. Returns false when the projection falls outside (or its
-  /// Gauss-Newton iteration does not settle).
+  /// the local coordinates. Returns false when the projection falls outside (or its
+  /// Gauss-Newton iteration does not settle). The iteration starts from `start` (the last foot
+  /// point of the pair: one or two iterations instead of four to six from the centre) and, when
+  /// it does not settle from there, again from the centre.
   static bool project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
-                      double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal);
+                      double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
+                      const Eigen::Vector2d& start = Eigen::Vector2d::Zero());
   /// Signed distance of a point p to the border edges of a master face [mm]: positive in
   /// front of the face (the side of its outward normal at the closest border point), negative
   /// behind; the closest point's local coordinates, the unit normal n with gap = n . (p - q);
@@ -140,6 +143,9 @@ class YarnContact : public ExtraForm {
   std::vector<Face> faces_;
   std::vector<Slave> slaves_;
   std::vector<Candidate> candidates_;              ///< sorted by slave
+  /// Last settled foot point per candidate: the start of its next projection (a cache; the
+  /// foot moves little from one step to the next). Reset when the candidates change.
+  mutable std::vector<Eigen::Vector2d> foot_;
   std::vector<int> first_;                         ///< candidates of slave s: [first_[s], first_[s+1])
   std::vector<std::vector<int>> groups_;
   std::vector<PointState> state_, trial_;

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "common/errors.hpp"
 
@@ -94,7 +95,17 @@ M3<T> polar_rotation(const M3<T>& F) {
   for (int it = 0; it < 14; ++it) {
     const M3<T> Rinv_t = inverse3<T>(R).transpose();
     const double zeta = it < 4 ? 1.0 / std::cbrt(std::abs(scalar_value(det3<T>(R)))) : 1.0;
-    R = T(0.5) * (R * T(zeta) + Rinv_t * T(1.0 / zeta));
+    const M3<T> next = T(0.5) * (R * T(zeta) + Rinv_t * T(1.0 / zeta));
+    // doubles stop once the iteration has settled to round-off (it converges quadratically:
+    // 3-5 iterations for the stretches of a yarn); derivative types run all 14, so that the
+    // derivatives have settled too
+    if constexpr (std::is_same_v<T, double>) {
+      const double change = (next - R).cwiseAbs().maxCoeff();
+      R = next;
+      if (it >= 1 && change < 1e-15) break;
+    } else {
+      R = next;
+    }
   }
   return R;
 }
