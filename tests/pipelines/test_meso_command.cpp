@@ -138,6 +138,12 @@ TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
   EXPECT_GT(dynamic, 0);
   EXPECT_EQ((*shear)["dynamic_records"].get<int>(), dynamic);
   EXPECT_NE(s["key_results"]["tables_method"].get<std::string>().find("NOT QUASI-STATIC"), std::string::npos);
+  // what the forming solver will make of the tension tables: how far they are from their
+  // potential (two rays: 45.5 N rms of 516 N, measured) and its stiffness at rest, or why it is
+  // not usable
+  const std::string pot = s["key_results"]["tension_potential"].get<std::string>();
+  EXPECT_NE(pot.find("N rms"), std::string::npos) << pot;
+  EXPECT_TRUE(pot.find("stiffness at rest") != std::string::npos || pot.find("NOT USABLE") != std::string::npos) << pot;
   EXPECT_TRUE(fs::exists(d + "/out/tables.h5"));
 }
 
