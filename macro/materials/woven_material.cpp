@@ -40,9 +40,9 @@ double WovenMaterial::tension_weft(double e1, double e2) const {
   return 0;
 }
 
-void WovenMaterial::use_tension_potential() {
+void WovenMaterial::use_tension_potential(const std::string& what) {
   potential = std::make_shared<const common::TensionPotential>(tables.t11_N, tables.t22_N, warp_spacing_mm,
-                                                               weft_spacing_mm, "tension tables");
+                                                               weft_spacing_mm, what);
   tension_kind = TensionKind::potential;
 }
 

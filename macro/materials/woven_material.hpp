@@ -118,8 +118,9 @@ struct WovenMaterial {
     return {&a, &b, a.max_abs_slope_x() + a.max_abs_slope_y(),
             b.max_abs_slope_y() + b.max_abs_slope_x()};
   }
-  /// Builds the potential of `tables` and selects it (TensionKind::potential).
-  void use_tension_potential();
+  /// Builds the potential of `tables` and selects it (TensionKind::potential); `what` names the
+  /// tables in its messages. Throws InputError when the tables give no usable potential.
+  void use_tension_potential(const std::string& what = "tension tables");
   std::shared_ptr<const common::TensionPotential> potential;  ///< with TensionKind::potential
   PotentialTension potential_tension() const { return {potential.get()}; }
   TableShear table_shear() const { return {&tables.c_Nmm}; }

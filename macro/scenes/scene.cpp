@@ -87,9 +87,7 @@ WovenMaterial load_material(const json& m, const std::string& file) {
   if (m.contains("weft_spacing_mm")) mat.weft_spacing_mm = m["weft_spacing_mm"].get<double>();
   mat.areal_density_t_per_mm2 = m["areal_density_g_per_m2"].get<double>() * 1e-12;  // g/m^2 -> t/mm^2
   if (mat.tension_kind == WovenMaterial::TensionKind::potential) {
-    mat.potential = std::make_shared<const common::TensionPotential>(
-        mat.tables.t11_N, mat.tables.t22_N, mat.warp_spacing_mm, mat.weft_spacing_mm,
-        resolve(m.at("tables").get<std::string>(), file));
+    mat.use_tension_potential(resolve(m.at("tables").get<std::string>(), file));
     mat.description += "; " + mat.potential->misfit_text();
   }
   return mat;
