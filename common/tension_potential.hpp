@@ -8,20 +8,23 @@
 /// explicit net driven by it flutters and gains energy. Taken as the gradient of psi, the forces
 /// are conservative by construction and the tangent is symmetric.
 ///
-/// How: psi is a C1 bicubic Hermite function on the tables' grid. Its nodal first derivatives
-/// are the tables (g = T exp(e) / p at the nodes: the tensions come back there, and the state at
-/// rest is free of stress when it is a node), its cross derivatives the mean of the tables' two
-/// cross slopes; its nodal values make its gradient the nearest (least squares over the grid
-/// area) to g interpolated bilinearly. What is not a potential shows between the nodes. Outside the grid psi is continued to first order
-/// from the boundary (the Hermite basis of each axis extended by its tangent, which keeps the
-/// boundary's gradient and cross derivative), plus k d^2 / 2 in the distance d past each side:
-/// k is the mean of d2psi/de2 along that side for the `linear` policy (tensions go on linearly
-/// with the boundary's mean stiffness) and 0 for `clamp` (dpsi/de held). psi stays C1 across the
-/// boundary and the corners, the tensions are exactly its gradient everywhere, and no derivative
-/// of the patches above the second enters the extension (a full Taylor continuation carries the
-/// third derivatives of the boundary patches, which tables from few rays make wild).
-/// Where g is a potential field on the grid (a tension that depends on its own strain only, for
-/// one), the fit gives it back exactly: the tables' values at the nodes, g linear between them.
+/// How: psi is a C1 bicubic Hermite function on the tables' grid (psi, dpsi/de1, dpsi/de2 and
+/// d2psi/de1de2 at every node). The nodal data are the least-squares fit, over the grid area, of
+/// its gradient to g = T exp(e) / p interpolated bilinearly and of its Hessian (weighted by the
+/// cell size) to the symmetric part of the slopes of that g; the gradient at the state at rest,
+/// when it is a node, is held to the tables' (0 for tables that start free of stress). The
+/// Hessian term keeps the stiffness of psi at the tables' own where they are no potential. Outside
+/// the grid psi is continued to first order from the boundary (the Hermite basis of each axis
+/// extended by its tangent, which keeps the boundary's gradient and cross derivative), plus
+/// k d^2 / 2 in the distance d past each side: k is the mean of d2psi/de2 along that side for
+/// the `linear` policy (tensions go on linearly with the boundary's mean stiffness) and 0 for
+/// `clamp` (dpsi/de held). psi stays C1 across the boundary and the corners, the tensions are
+/// exactly its gradient everywhere, and no derivative of the patches above the second enters the
+/// extension (a full Taylor continuation carries the third derivatives of the boundary patches,
+/// which tables from few rays make wild).
+/// Where g is the gradient of a function of the Hermite space (a tension that depends on its own
+/// strain only, for one) both terms of the fit vanish: the tables come back exactly at the nodes,
+/// g linear between them.
 #include <algorithm>
 #include <string>
 #include <type_traits>
