@@ -1,6 +1,9 @@
 #include "meso/elements/hex8.hpp"
 
 #include <unsupported/Eigen/AutoDiff>
+#include <array>
+#include <cmath>
+#include <vector>
 
 #include "common/errors.hpp"
 
@@ -46,13 +49,59 @@ const GaussTable& gauss() {
   return table;
 }
 
-/// dV/dx_a as 3x8 (exact: det J is integrated exactly by 2x2x2 Gauss points, unit weights).
+/// dV/dx_a as 3x8 by 2x2x2 Gauss points (unit weights; exact, det J is a polynomial they
+/// integrate exactly). The definition; the kernels use volume_gradient below.
+M38<double> volume_gradient_gauss(const M38<double>& x) {
+  M38<double> g = M38<double>::Zero();
+  for (int p = 0; p < 8; ++p) {
+    const M3<double> J = x * gauss().dNdxi[p].transpose();
+    g += cofactor3<double>(J) * gauss().dNdxi[p];
+  }
+  return g;
+}
+
+/// The same in closed form (Flanagan and Belytschko 1981): dV/dx_a is bilinear in the other two
+/// coordinate rows, dV/dx_a = sum_(b<c) k_abc (y_b z_c - y_c z_b), and dV/dy_a, dV/dz_a follow by
+/// the cyclic permutations (x, y, z) -> (y, z, x) -> (z, x, y). The coefficients k_abc are read
+/// once from the Gauss-point definition (unit rows y = e_b, z = e_c); each node has 6 pairs,
+/// against 8 Jacobians, cofactors and products for the Gauss points (1/5 of the work).
+struct VolumeGradientPairs {
+  struct Pair {
+    int b, c;
+    double k;
+  };
+  std::array<std::vector<Pair>, 8> pairs;
+  VolumeGradientPairs() {
+    for (int b = 0; b < 8; ++b)
+      for (int c = b + 1; c < 8; ++c) {
+        M38<double> x = M38<double>::Zero();
+        x(1, b) = 1;
+        x(2, c) = 1;
+        const M38<double> g = volume_gradient_gauss(x);
+        for (int a = 0; a < 8; ++a)
+          if (std::abs(g(0, a)) > 1e-12) pairs[a].push_back({b, c, g(0, a)});
+      }
+  }
+};
+const VolumeGradientPairs& volume_pairs() {
+  static const VolumeGradientPairs table;
+  return table;
+}
+
 template <class T>
 M38<T> volume_gradient(const M38<T>& x) {
-  M38<T> g = M38<T>::Zero();
-  for (int p = 0; p < 8; ++p) {
-    const M3<T> J = x * gauss().dNdxi[p].transpose().cast<T>();
-    g += cofactor3<T>(J) * gauss().dNdxi[p].cast<T>();
+  const auto& P = volume_pairs().pairs;
+  M38<T> g;
+  for (int a = 0; a < 8; ++a) {
+    T gx(0.0), gy(0.0), gz(0.0);
+    for (const auto& p : P[a]) {
+      gx += p.k * (x(1, p.b) * x(2, p.c) - x(1, p.c) * x(2, p.b));
+      gy += p.k * (x(2, p.b) * x(0, p.c) - x(2, p.c) * x(0, p.b));
+      gz += p.k * (x(0, p.b) * x(1, p.c) - x(0, p.c) * x(1, p.b));
+    }
+    g(0, a) = gx;
+    g(1, a) = gy;
+    g(2, a) = gz;
   }
   return g;
 }
