@@ -63,8 +63,9 @@ M38<double> volume_gradient_gauss(const M38<double>& x) {
 /// The same in closed form (Flanagan and Belytschko 1981): dV/dx_a is bilinear in the other two
 /// coordinate rows, dV/dx_a = sum_(b<c) k_abc (y_b z_c - y_c z_b), and dV/dy_a, dV/dz_a follow by
 /// the cyclic permutations (x, y, z) -> (y, z, x) -> (z, x, y). The coefficients k_abc are read
-/// once from the Gauss-point definition (unit rows y = e_b, z = e_c); each node has 6 pairs,
-/// against 8 Jacobians, cofactors and products for the Gauss points (1/5 of the work).
+/// once from the Gauss-point definition (unit rows y = e_b, z = e_c); each node has 9 pairs:
+/// 648 multiplications for the 24 components against 1 296 for the 8 Gauss points' Jacobians,
+/// cofactors and products.
 struct VolumeGradientPairs {
   struct Pair {
     int b, c;
