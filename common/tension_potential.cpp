@@ -144,7 +144,7 @@ TensionPotential::TensionPotential(const Table2D& t11, const Table2D& t22, doubl
     rest_stiffness_min_ = mean - dev;
     rest_stiffness_max_ = mean + dev;
   }
-  // how far the potential's tensions are from the tables between the nodes
+  // how far the potential's tensions are from the tables, at the nodes and between them
   double sum = 0;
   int count = 0;
   for (int i = 0; i < nx; ++i)

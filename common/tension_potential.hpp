@@ -85,9 +85,6 @@ class TensionPotential {
   double rest_stiffness_min() const { return rest_stiffness_min_; }
   double rest_stiffness_max() const { return rest_stiffness_max_; }
 
-  int nx() const { return nx_; }
-  int ny() const { return ny_; }
-
  private:
   struct Node {
     double f, fx, fy, fxy;  ///< psi and its derivatives at a grid node

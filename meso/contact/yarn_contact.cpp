@@ -389,7 +389,6 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     }
     Hit h;
     h.candidate = c;
-    if (foot_.size() != candidates_.size()) foot_.assign(candidates_.size(), Eigen::Vector2d::Zero());
     const bool inside = project(xm, p, h.gap, h.xi, h.normal, foot_[c]);
     foot_[c] = h.xi;
     const int yarn = faces_[cd.face].yarn;
