@@ -284,30 +284,32 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
             cand.push_back({s, f, sx, sy});
       }
   }
-  const bool changed =
-      cand.size() != candidates_.size() ||
-      !std::equal(cand.begin(), cand.end(), candidates_.begin(), [](const auto& a, const auto& b) {
-        return a.slave == b.slave && a.face == b.face && a.sx == b.sx && a.sy == b.sy;
-      });
+  const auto same = [](const Candidate& a, const Candidate& b) {
+    return a.slave == b.slave && a.face == b.face && a.sx == b.sx && a.sy == b.sy;
+  };
+  const bool changed = cand.size() != candidates_.size() ||
+                       !std::equal(cand.begin(), cand.end(), candidates_.begin(), same);
   if (!changed) return false;
-  candidates_ = std::move(cand);
-  foot_.assign(candidates_.size(), Eigen::Vector2d::Zero());
-  first_.assign(slaves_.size() + 1, 0);
-  for (const Candidate& c : candidates_) ++first_[c.slave + 1];
-  for (size_t s = 0; s < slaves_.size(); ++s) first_[s + 1] += first_[s];
-  groups_.clear();
-  for (const Candidate& c : candidates_) {
-    std::vector<int> g;
-    const int ns = slaves_[c.slave].node;
-    for (int i = 0; i < 3; ++i) g.push_back(3 * ns + i);
-    for (int n : faces_[c.face].nodes)
-      for (int i = 0; i < 3; ++i) g.push_back(3 * n + i);
-    for (int i = 0; i < 3; ++i) {
-      if (c.sx) g.push_back(3 * num_nodes_ + i);
-      if (c.sy) g.push_back(3 * num_nodes_ + 3 + i);
-    }
-    groups_.push_back(std::move(g));
+  // Slaves whose candidates are unchanged keep their projections' warm starts and their sleep.
+  std::vector<int> first(slaves_.size() + 1, 0);
+  for (const Candidate& c : cand) ++first[c.slave + 1];
+  for (size_t k = 0; k < slaves_.size(); ++k) first[k + 1] += first[k];
+  std::vector<Eigen::Vector2d> foot(cand.size(), Eigen::Vector2d::Zero());
+  sleep_.resize(slaves_.size());
+  for (size_t k = 0; k < slaves_.size(); ++k) {
+    const int n_new = first[k + 1] - first[k];
+    const bool kept = first_.size() == first.size() && first_[k + 1] - first_[k] == n_new &&
+                      std::equal(cand.begin() + first[k], cand.begin() + first[k + 1],
+                                 candidates_.begin() + first_[k], same);
+    if (kept)
+      std::copy(foot_.begin() + first_[k], foot_.begin() + first_[k + 1], foot.begin() + first[k]);
+    else
+      sleep_[k] = Sleep{};
   }
+  candidates_ = std::move(cand);
+  first_ = std::move(first);
+  foot_ = std::move(foot);
+  groups_stale_ = true;
   report_.candidates = static_cast<int>(candidates_.size());
   if (offset_.empty()) {  // first search: the reference state
     offset_.assign(slaves_.size(), 0.0);
@@ -326,6 +328,46 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   return true;
 }
 
+const std::vector<std::vector<int>>& YarnContact::couplings() const {
+  if (!groups_stale_) return groups_;
+  groups_.clear();
+  for (const Candidate& c : candidates_) {
+    std::vector<int> g;
+    const int ns = slaves_[c.slave].node;
+    for (int i = 0; i < 3; ++i) g.push_back(3 * ns + i);
+    for (int n : faces_[c.face].nodes)
+      for (int i = 0; i < 3; ++i) g.push_back(3 * n + i);
+    for (int i = 0; i < 3; ++i) {
+      if (c.sx) g.push_back(3 * num_nodes_ + i);
+      if (c.sy) g.push_back(3 * num_nodes_ + 3 + i);
+    }
+    groups_.push_back(std::move(g));
+  }
+  groups_stale_ = false;
+  return groups_;
+}
+
+void YarnContact::fluctuation_change(const Eigen::VectorXd& u0, const DriverH& H0,
+                                     const Eigen::VectorXd& u1, const DriverH& H1) {
+  const DriverH dH = H1 - H0;
+  node_move_.resize(num_nodes_);
+  for (int n = 0; n < num_nodes_; ++n)
+    node_move_[n] =
+        (u1.segment<3>(3 * n) - u0.segment<3>(3 * n) - dH * X_[n].head<2>()).norm();
+  face_move_.resize(faces_.size());
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    double m = 0;
+    for (int n : faces_[f].nodes) m = std::max(m, node_move_[n]);
+    face_move_[f] = m;
+  }
+}
+
+double YarnContact::relative_move(int s, double reach, double dH) const {
+  double m = 0;
+  for (int c = first_[s]; c < first_[s + 1]; ++c) m = std::max(m, face_move_[candidates_[c].face]);
+  return node_move_[slaves_[s].node] + m + reach * dH;
+}
+
 Eigen::Vector3d YarnContact::face_normal(int face, const Eigen::VectorXd& u) const {
   const auto x = [&](int k) {
     const int n = faces_[face].nodes[k];
@@ -337,7 +379,7 @@ Eigen::Vector3d YarnContact::face_normal(int face, const Eigen::VectorXd& u) con
 }
 
 YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
-                                      const Eigen::Vector3d& cy) const {
+                                      const Eigen::Vector3d& cy, double* budget) const {
   const int ns = slaves_[s].node;
   const Eigen::Vector3d p = X_[ns] + u.segment<3>(3 * ns);
   const double off = offset_.empty() ? 0.0 : offset_[s];
@@ -356,6 +398,11 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
   Body bodies[8];
   int nb = 0;
   const double window = settings_.ramp_mm + settings_.search_margin_mm;
+  // The motion budget (class comment): the smallest over the candidates of its clearance over
+  // the rate L at which the clearance can shrink.
+  double clear = 1e300;
+  const double depth_window = std::max(settings_.max_depth_mm, settings_.ramp_mm);
+  const double side_window = depth_window + off;
   for (int c = first_[s]; c < first_[s + 1]; ++c) {
     const Candidate& cd = candidates_[c];
     std::array<Eigen::Vector3d, 4> xm;
@@ -370,6 +417,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     const Eigen::Vector3d ctr = 0.25 * (xm[0] + xm[1] + xm[2] + xm[3]);
     Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);  // also the face_normal
     const double ndn = nd.norm();
+    if (!(ndn > 0)) clear = 0;
     if (ndn > 0) {
       nd /= ndn;
       double r2 = 0, w = 0;
@@ -377,6 +425,25 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
         r2 = std::max(r2, (xm[k] - ctr).squaredNorm()), w = std::max(w, std::abs(nd.dot(xm[k] - ctr)));
       const Eigen::Vector3d d = p - ctr;
       const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
+      if (budget && clear > 0) {
+        // Clear in front of the plane beyond the ramp (every point of the face, warp included,
+        // is farther: no force, and the node is in front of every candidate: no valley), behind
+        // it beyond the depth window, or beside it beyond the depth window (a point that far is
+        // no penetration and no edge point of a valley that could be one).
+        const double in_plane = std::sqrt(std::max(d.squaredNorm() - nd.dot(d) * nd.dot(d), 0.0));
+        const double r = std::sqrt(r2);
+        const double margin =
+            std::max({g_est - slack - settings_.ramp_mm, -(g_est + slack) - depth_window,
+                      in_plane - 1.1 * r - slack - side_window});
+        // Rate of change per unit relative motion of each node: the normal turns by at most
+        // kappa per mm (its diagonals change by twice the motion, the unit vector by twice the
+        // relative change of a x b), d moves by 1, the warp and the radius by 2 each; 10 % for
+        // the second-order terms, which the cap at 5 % of the shorter diagonal keeps below that.
+        const double da = (xm[2] - xm[0]).norm(), db = (xm[3] - xm[1]).norm();
+        const double kappa = 4 * (da + db) / ndn;
+        const double L = 1.1 * (7.3 + kappa * (2 * d.norm() + 2 * r));
+        clear = margin > 0 ? std::min({clear, margin / L, 0.05 * std::min(da, db)}) : 0.0;
+      }
       if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) continue;
       const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
       // beyond the border: an edge point in front within the window, or one behind within
@@ -446,6 +513,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     if (ge >= window || ge < -settings_.max_depth_mm) continue;
     if (B.hit.candidate < 0 || std::abs(h.gap) < std::abs(B.hit.gap)) B.hit = h;
   }
+  if (budget) *budget = first_[s] == first_[s + 1] ? 1e300 : clear;
   Hit best;
   for (int b = 0; b < nb; ++b) {
     Body& B = bodies[b];
@@ -470,12 +538,40 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
   const Eigen::Vector3d cy1 = Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1));
   double energy = 0;
   using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+  fluctuation_change(u0, H0, u1, H1);
+  const double dH = (H1 - H0).norm();
+  sleep_.resize(slaves_.size());
+  trial_move_.assign(slaves_.size(), 0.0);
   for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
     PointState& st = trial_[s];
     const PointState& old = state_[s];
     st = PointState{};
+    Sleep& z = sleep_[s];
+    if (z.budget > 0) {
+      trial_move_[s] = relative_move(s, z.reach, dH);
+      if (z.moved + trial_move_[s] < z.budget) {
+        ++skipped_;
+        continue;
+      }
+    }
+    ++examined_;
     const int ns = slaves_[s].node;
-    const Hit hit = closest(s, u1, cx1, cy1);
+    double budget = 0;
+    const Hit hit = closest(s, u1, cx1, cy1, &budget);
+    z = Sleep{};
+    if (budget > 0) {
+      // Reference in-plane reach of the pairs: the drivers move a master node relative to the
+      // slave by dH times it.
+      double reach = 0;
+      for (int c = first_[s]; c < first_[s + 1]; ++c) {
+        const Candidate& cd = candidates_[c];
+        const Eigen::Vector2d S(cd.sx * Lx_, cd.sy * Ly_);
+        for (int n : faces_[cd.face].nodes)
+          reach = std::max(reach, ((X_[ns] - X_[n]).head<2>() - S).norm());
+      }
+      trial_move_[s] = relative_move(s, reach, dH);
+      z = Sleep{budget, trial_move_[s], reach};
+    }
     if (hit.candidate < 0) continue;
     const double best_gap = hit.gap + offset_[s];
     if (best_gap >= delta) continue;
@@ -593,6 +689,9 @@ void YarnContact::commit() {
   }
   state_ = trial_;
   report_ = r;
+  if (trial_move_.size() == sleep_.size())
+    for (size_t s = 0; s < sleep_.size(); ++s)
+      if (sleep_[s].budget > 0) sleep_[s].moved += trial_move_[s];
 }
 
 }  // namespace wovenform::meso

@@ -18,6 +18,16 @@
 /// Tangent: normal part k J^T n n^T J, on an edge the turning of the normal, friction part
 /// consistent with the return map (hence unsymmetric); the curvature terms (order p / face
 /// size, p the contact force) are left out.
+/// Distant slaves are not re-examined at every evaluation: when every candidate of a slave is
+/// clear of the force window by a distance c (in front of its plane beyond the ramp, behind it
+/// beyond the depth window, or beside it beyond the search window, each with the face's warp),
+/// the slave cannot have a force until the nodes have moved, relative to it, by c / L (L bounds
+/// how fast those distances change with the motion of the five nodes, from the face's size and
+/// shape). The relative motion since the examination is bounded by the path of the nodes'
+/// fluctuation u - H X (the slave's and the fastest node of its candidate faces) and of the
+/// drivers H times the pair's reference distance; until it reaches that budget the slave is
+/// skipped (no force, as a full examination would find). A Newton trial far from the converged
+/// state wakes the slaves it reaches. Skipping changes nothing but the projections' warm starts.
 /// Units mm, N.
 #include <array>
 #include <vector>
@@ -66,7 +76,7 @@ class YarnContact : public ExtraForm {
   YarnContact(const HexMesh& mesh, ContactSettings settings);
 
   bool update(const Eigen::VectorXd& u, const DriverH& H) override;
-  const std::vector<std::vector<int>>& couplings() const override { return groups_; }
+  const std::vector<std::vector<int>>& couplings() const override;
   double evaluate(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
                   const DriverH& H1, bool tangent, Eigen::VectorXd& f,
                   std::vector<Eigen::Triplet<double>>& K) override;
@@ -78,6 +88,9 @@ class YarnContact : public ExtraForm {
 
   /// At the converged state (after commit).
   const ContactReport& report() const { return report_; }
+  /// Slave examinations skipped as distant (see the class comment) and made, since the start.
+  long skipped_examinations() const { return skipped_; }
+  long examinations() const { return examined_; }
   const ContactSettings& settings() const { return settings_; }
   int num_slave_nodes() const { return static_cast<int>(slaves_.size()); }
 
@@ -127,8 +140,17 @@ class YarnContact : public ExtraForm {
   /// The contact of slave s at (u, shift vectors cx, cy): the hit of the most engaged master
   /// body (rule in the class comment) whose gap with the offset is within the window;
   /// candidate -1 if none.
+  /// budget (if given): the relative motion of the nodes that leaves the slave without a force
+  /// (class comment); 0 when a candidate is within reach of the force window.
   Hit closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
-              const Eigen::Vector3d& cy) const;
+              const Eigen::Vector3d& cy, double* budget = nullptr) const;
+  /// Change of each node's fluctuation u - H X between two states, into node_move_, and its
+  /// largest value on each face, into face_move_ [mm].
+  void fluctuation_change(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
+                          const DriverH& H1);
+  /// Bound of the motion of slave s relative to its candidates between the converged and the
+  /// trial state (after fluctuation_change), with the pairs' reference reach [mm].
+  double relative_move(int s, double reach, double dH) const;
   struct PointState {
     Eigen::Vector3d t = Eigen::Vector3d::Zero();  ///< tangential force on the slave [N]
     Eigen::Vector3d F = Eigen::Vector3d::Zero();  ///< total contact force on the slave [N]
@@ -147,7 +169,17 @@ class YarnContact : public ExtraForm {
   /// foot moves little from one step to the next). Reset when the candidates change.
   mutable std::vector<Eigen::Vector2d> foot_;
   std::vector<int> first_;                         ///< candidates of slave s: [first_[s], first_[s+1])
-  std::vector<std::vector<int>> groups_;
+  mutable std::vector<std::vector<int>> groups_;   ///< couplings(), built when asked for
+  mutable bool groups_stale_ = true;
+  /// A distant slave: skipped while moved + its relative motion in the trial < budget [mm];
+  /// moved sums the motions of the commits since the examination (and of the examined trial).
+  struct Sleep {
+    double budget = 0, moved = 0, reach = 0;
+  };
+  std::vector<Sleep> sleep_;
+  std::vector<double> trial_move_;             ///< relative_move of the last evaluation
+  std::vector<double> node_move_, face_move_;  ///< fluctuation_change of the last evaluation
+  long skipped_ = 0, examined_ = 0;
   std::vector<PointState> state_, trial_;
   std::vector<double> offset_;                     ///< gap offset per slave [mm] (stress-free start)
   ContactReport report_;

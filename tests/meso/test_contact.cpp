@@ -359,3 +359,81 @@ TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
 TEST(ContactUnderAValley, EnergyIsContinuousAndForcesConservative) {
   expect_continuous_and_conservative(carry_round_ridge(true, 0.03, 0.01));
 }
+
+/// Distant slaves are skipped until the nodes have moved enough to bring them into the force
+/// window (class comment of YarnContact): the contact that skips them gives, step after step,
+/// the forces of a contact built afresh at each state (which examines every slave), as the slave
+/// comes from 0.2 mm to a penetration, then the master comes to it, with a Newton-like trial far
+/// from the converged state in between. Friction off: the forces depend on the state only.
+TEST(ContactSkipsDistantSlaves, ForcesEqualThoseOfAFullExamination) {
+  HexMesh mesh;
+  mesh.nodes = {{-1, -1, 0.3}, {0, -1, 0}, {0, 1, 0}, {-1, 1, 0.3}, {-1, -1, -0.3}, {-1, 1, -0.3}};
+  const double h = 0.02;
+  const Eigen::Vector3d corner[4] = {{0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
+  for (int k = 0; k < 4; ++k) mesh.nodes.push_back(corner[k]);
+  mesh.yarn_surface = {{{{0, 1, 2, 3}, 0}, {{1, 4, 5, 2}, 1}}, {{{6, 7, 8, 9}, 2}}};
+  mesh.yarns = {{"master", YarnFamily::warp}, {"slave", YarnFamily::weft}};
+  mesh.cell_x_mm = mesh.cell_y_mm = 10;
+  ContactSettings cs;
+  cs.penalty_N_mm3 = 1e4;
+  cs.ramp_mm = 0.01;
+  cs.friction = 0;
+  cs.periodic = false;
+  cs.two_pass = false;
+  cs.search_margin_mm = 0.3;
+  const int n = static_cast<int>(mesh.nodes.size());
+  const DriverH H = DriverH::Zero();
+  const Eigen::Vector3d normal = Eigen::Vector3d(0.3, 0, 1).normalized();  // of face A
+  const Eigen::Vector3d foot(-0.5, 0.1, 0.15);                              // on face A
+  auto state = [&](double slave_gap, double master_shift) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * n);
+    for (int k = 0; k < 4; ++k)
+      u.segment<3>(3 * (6 + k)) = foot + slave_gap * normal - Eigen::Vector3d(0, 0, 0);
+    for (int k = 0; k < 6; ++k) u.segment<3>(3 * k) = master_shift * normal;
+    return u;
+  };
+  auto fresh_force = [&](const Eigen::VectorXd& u) {
+    YarnContact c(mesh, cs);
+    c.update(u, H);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
+    std::vector<Eigen::Triplet<double>> K;
+    c.evaluate(u, H, u, H, false, f, K);
+    return f;
+  };
+  YarnContact contact(mesh, cs);
+  std::vector<Eigen::Triplet<double>> K;
+  Eigen::VectorXd u_old = state(0.2, 0);
+  contact.update(u_old, H);
+  double worst = 0, scale = 0;
+  int first_force = -1, fresh_first_force = -1;
+  const int steps = 4000;
+  for (int i = 1; i <= steps; ++i) {
+    // slave from gap 0.2 to -0.002 in the first half, then the master 0.003 towards it
+    const double s = std::min(1.0, 2.0 * i / steps), m = std::max(0.0, 2.0 * i / steps - 1);
+    const Eigen::VectorXd u = state(0.2 - 0.202 * s, 0.003 * m);
+    if (i % 500 == 0) {  // a trial far from the converged state, not accepted
+      const Eigen::VectorXd far = state(-0.001, 0);
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
+      contact.evaluate(u_old, H, far, H, false, f, K);
+      worst = std::max(worst, (f - fresh_force(far)).cwiseAbs().maxCoeff());
+    }
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
+    contact.update(u, H);
+    contact.evaluate(u_old, H, u, H, false, f, K);
+    contact.commit();
+    const Eigen::VectorXd g = fresh_force(u);
+    worst = std::max(worst, (f - g).cwiseAbs().maxCoeff());
+    scale = std::max(scale, g.cwiseAbs().maxCoeff());
+    if (first_force < 0 && f.norm() > 0) first_force = i;
+    if (fresh_first_force < 0 && g.norm() > 0) fresh_first_force = i;
+    u_old = u;
+  }
+  std::printf("  examinations %ld, skipped %ld; force from step %d (full: %d); worst force "
+              "difference %.3e of %.3e N\n",
+              contact.examinations(), contact.skipped_examinations(), first_force,
+              fresh_first_force, worst, scale);
+  EXPECT_GT(contact.skipped_examinations(), contact.examinations());  // it does skip
+  EXPECT_GT(first_force, 0);
+  EXPECT_EQ(first_force, fresh_first_force);
+  EXPECT_LT(worst, 1e-9 * scale);
+}
