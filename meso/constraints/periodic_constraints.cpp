@@ -71,10 +71,15 @@ int DofMap::node_dof(int node, int i) const {
 }
 
 Eigen::VectorXd DofMap::expand(const Eigen::VectorXd& q) const {
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * num_nodes_);
+  Eigen::VectorXd u;
+  expand(q, u);
+  return u;
+}
+
+void DofMap::expand(const Eigen::VectorXd& q, Eigen::VectorXd& u) const {
+  u.setZero(3 * num_nodes_);
   for (int d = 0; d < 3 * num_nodes_; ++d)
     for (const DofTerm& t : terms_[d]) u[d] += t.coef * q[t.reduced];
-  return u;
 }
 
 Eigen::VectorXd DofMap::restrict_to_reduced(const Eigen::VectorXd& f) const {

@@ -35,6 +35,7 @@ class DofMap {
 
   /// u (3 x nodes, flat, dof 3*node+i) = T q.
   Eigen::VectorXd expand(const Eigen::VectorXd& q) const;
+  void expand(const Eigen::VectorXd& q, Eigen::VectorXd& u) const;  ///< into u (no allocation when sized)
   /// T^T f for a nodal vector f (flat).
   Eigen::VectorXd restrict_to_reduced(const Eigen::VectorXd& f) const;
 

@@ -3,7 +3,7 @@
 #include <unsupported/Eigen/AutoDiff>
 #include <array>
 #include <cmath>
-#include <vector>
+#include <stdexcept>
 
 #include "common/errors.hpp"
 
@@ -71,8 +71,10 @@ struct VolumeGradientPairs {
     int b, c;
     double k;
   };
-  std::array<std::vector<Pair>, 8> pairs;
+  static constexpr int per_node = 9;
+  std::array<std::array<Pair, per_node>, 8> pairs;  // fixed size: the loops unroll
   VolumeGradientPairs() {
+    std::array<int, 8> count{};
     for (int b = 0; b < 8; ++b)
       for (int c = b + 1; c < 8; ++c) {
         M38<double> x = M38<double>::Zero();
@@ -80,8 +82,13 @@ struct VolumeGradientPairs {
         x(2, c) = 1;
         const M38<double> g = volume_gradient_gauss(x);
         for (int a = 0; a < 8; ++a)
-          if (std::abs(g(0, a)) > 1e-12) pairs[a].push_back({b, c, g(0, a)});
+          if (std::abs(g(0, a)) > 1e-12) {
+            if (count[a] == per_node) throw std::logic_error("hex8: more volume-gradient pairs");
+            pairs[a][count[a]++] = {b, c, g(0, a)};
+          }
       }
+    for (int n : count)
+      if (n != per_node) throw std::logic_error("hex8: fewer volume-gradient pairs");
   }
 };
 const VolumeGradientPairs& volume_pairs() {

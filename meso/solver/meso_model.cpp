@@ -57,6 +57,7 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
   for (int& a : active_)
     if (a == 0) a = num_active_++;
   q_ = Eigen::VectorXd::Zero(dofs_.num_reduced());
+  u_ = Eigen::VectorXd::Zero(3 * dofs_.num_nodes());
   f_ext_ = Eigen::VectorXd::Zero(dofs_.num_reduced());
   reactions_ = f_ext_;
   state_.assign(ne, {});
@@ -67,10 +68,10 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
   trial_work_.assign(ne, 0.0);
   trial_hg_e_.assign(ne, 0.0);
   for (int d = 0; d < 6; ++d) driver_terms_.push_back({DofTerm{dofs_.driver(d % 3, d / 3), 1.0}});
-  build_pattern();
+  build_terms();
 }
 
-void MesoModel::build_pattern() {
+void MesoModel::build_terms() {
   const int ne = static_cast<int>(mesh_.hexes.size());
   terms_.assign(ne, {});
   for (int e = 0; e < ne; ++e) {
@@ -80,7 +81,11 @@ void MesoModel::build_pattern() {
         for (const DofTerm& d : dofs_.terms(mesh_.hexes[e][a], i))
           t.push_back({3 * a + i, d.reduced, d.coef});
   }
-  if (!tangent_needed_) return;
+}
+
+void MesoModel::build_pattern() {
+  const int ne = static_cast<int>(mesh_.hexes.size());
+  pattern_stale_ = false;
   std::vector<Eigen::Triplet<double>> trip;
   for (const auto& form : forms_)
     for (const auto& group : form->couplings()) {
@@ -122,16 +127,21 @@ void MesoModel::build_pattern() {
 
 void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tangent,
                          Assembly& a, const Eigen::VectorXd* dq_p) {
-  const Eigen::VectorXd u1 = dofs_.expand(q1), u0 = dofs_.expand(q_);
+  // Buffers kept from step to step: an explicit step allocates nothing of the model's size.
+  dofs_.expand(q1, u1_);
+  const Eigen::VectorXd& u0 = u_, &u1 = u1_;
   const int ne = static_cast<int>(mesh_.hexes.size());
-  Eigen::VectorXd fint = Eigen::VectorXd::Zero(dofs_.num_reduced());
+  Eigen::VectorXd& fint = fint_;
+  fint.setZero(dofs_.num_reduced());
   if (tangent) {
+    if (pattern_stale_) build_pattern();
     a.K = pattern_;
     std::fill(a.K.valuePtr(), a.K.valuePtr() + a.K.nonZeros(), 0.0);
     if (dq_p) a.K_ap_dq = Eigen::VectorXd::Zero(num_active_);
   }
   double* vals = tangent ? a.K.valuePtr() : nullptr;
   Hex8Result res;
+  const int points = hex8_points(settings_.integration);
   trial_hg_ = 0;
   for (int e = 0; e < ne; ++e) {
     Nodes8 ue0, ue1;
@@ -143,8 +153,8 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
     const YarnParams& mat =
         materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
     hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, state_[e].data(), tangent, res);
-    trial_[e] = res.state;
-    trial_sigma_[e] = res.sigma;
+    std::copy_n(res.state.begin(), points, trial_[e].begin());  // the element's points only
+    std::copy_n(res.sigma.begin(), points, trial_sigma_[e].begin());
     trial_work_[e] = res.work_increment;
     trial_hg_e_[e] = res.hourglass_energy;
     trial_hg_ += res.hourglass_energy;
@@ -174,8 +184,10 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
   if (!forms_.empty()) {
     const DriverH H0 = drivers(q_), H1 = drivers(q1);
     const int nn = dofs_.num_nodes();
-    Eigen::VectorXd fg = Eigen::VectorXd::Zero(3 * nn + 6);
-    std::vector<Eigen::Triplet<double>> kg;
+    Eigen::VectorXd& fg = fg_;
+    fg.setZero(3 * nn + 6);
+    std::vector<Eigen::Triplet<double>>& kg = kg_;
+    kg.clear();
     for (const auto& form : forms_)
       trial_form_energy_ += form->evaluate(u0, H0, u1, H1, tangent, fg, kg);
     for (int g = 0; g < 3 * nn + 6; ++g)
@@ -216,7 +228,7 @@ DriverH MesoModel::drivers(const Eigen::VectorXd& q) const {
 void MesoModel::add_form(std::shared_ptr<ExtraForm> form) {
   form->update(displacements(), drivers(q_));
   forms_.push_back(std::move(form));
-  build_pattern();
+  pattern_stale_ = true;
   Assembly a;
   evaluate(q_, 0.0, false, a);  // energy of the form at the converged state
   form_energy_ = trial_form_energy_;
@@ -225,6 +237,7 @@ void MesoModel::add_form(std::shared_ptr<ExtraForm> form) {
 void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residual,
                        bool update_forms) {
   q_ = q1;
+  dofs_.expand(q1, u_);
   reactions_ = residual;
   // evaluate() rewrites every element's trial entry: swapping is enough (no copy per step).
   std::swap(state_, trial_);
@@ -239,21 +252,15 @@ void MesoModel::commit(const Eigen::VectorXd& q1, const Eigen::VectorXd& residua
 
 void MesoModel::update_forms() {
   if (forms_.empty()) return;
-  const Eigen::VectorXd u = displacements();
+  const Eigen::VectorXd& u = displacements();
   const DriverH H = drivers(q_);
   bool changed = false;
   for (const auto& form : forms_) changed = form->update(u, H) || changed;
-  if (changed && tangent_needed_) build_pattern();
-}
-
-void MesoModel::set_tangent_needed(bool needed) {
-  const bool rebuild = needed && !tangent_needed_;
-  tangent_needed_ = needed;
-  if (rebuild) build_pattern();
+  if (changed) pattern_stale_ = true;
 }
 
 Eigen::VectorXd MesoModel::element_row_bound() const {
-  const Eigen::VectorXd u = displacements();
+  const Eigen::VectorXd& u = displacements();
   Eigen::VectorXd rows = Eigen::VectorXd::Zero(u.size());
   Hex8Result res;
   const int ne = static_cast<int>(mesh_.hexes.size());

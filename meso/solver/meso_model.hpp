@@ -42,7 +42,7 @@ class MesoModel {
 
   /// Converged reduced dofs q_n and nodal displacements u_n = T q_n (flat, 3 per node).
   const Eigen::VectorXd& q() const { return q_; }
-  Eigen::VectorXd displacements() const { return dofs_.expand(q_); }
+  const Eigen::VectorXd& displacements() const { return u_; }
   /// External reduced load vector at full load (scaled by the load factor), default zero.
   Eigen::VectorXd& external_load() { return f_ext_; }
 
@@ -57,9 +57,7 @@ class MesoModel {
               bool update_forms = true);
   /// Re-searches the forms' couplings from the converged state (large sliding).
   void update_forms();
-  /// An explicit solver never assembles a tangent: without the pattern, a change of the
-  /// couplings costs nothing (default: needed).
-  void set_tangent_needed(bool needed);
+
   /// Gershgorin bound of the tangent at the converged state: per node dof (flat, 3 per node)
   /// sum_e sum_j |K^e_ij| plus the forms' bounds [N/mm]. For explicit stability (mass scaling).
   Eigen::VectorXd stiffness_row_bound() const { return element_row_bound() + form_row_bound(); }
@@ -83,7 +81,8 @@ class MesoModel {
   /// Adds a term to the residual (contact); its couplings join the pattern. The form is
   /// updated from the current converged state first.
   void add_form(std::shared_ptr<ExtraForm> form);
-  /// Incremented whenever the sparsity pattern is rebuilt (the solver then re-analyses).
+  /// Incremented whenever the sparsity pattern is rebuilt (the solver then re-analyses). The
+  /// pattern is built at the first evaluation with a tangent after a change of the couplings.
   int pattern_version() const { return pattern_version_; }
   /// Energy stored in the forms at the converged state [mJ] (contact penalty energy).
   double form_energy() const { return form_energy_; }
@@ -91,6 +90,8 @@ class MesoModel {
   DriverH drivers(const Eigen::VectorXd& q) const;
 
  private:
+  /// Element terms (always) and, lazily, the sparsity pattern (marked stale here).
+  void build_terms();
   void build_pattern();
   struct Term { int local; int reduced; double coef; };
   HexMesh mesh_;
@@ -106,6 +107,9 @@ class MesoModel {
   std::vector<std::vector<int>> positions_;   // per element, terms x terms, -1 if not active
   Eigen::SparseMatrix<double> pattern_;
   Eigen::VectorXd q_, f_ext_, reactions_;
+  Eigen::VectorXd u_;                          // T q_, kept with q_
+  Eigen::VectorXd u1_, fint_, fg_;             // evaluate()'s buffers
+  std::vector<Eigen::Triplet<double>> kg_;
   std::vector<std::array<YarnPointState, 8>> state_, trial_;
   std::vector<std::array<Eigen::Matrix3d, 8>> sigma_, trial_sigma_;
   std::vector<double> trial_work_, trial_hg_e_;
@@ -115,7 +119,7 @@ class MesoModel {
   const std::vector<DofTerm>& generalized_terms(int g) const;
   std::vector<std::vector<DofTerm>> driver_terms_;  // the 6 drivers, one term each
   int pattern_version_ = 0;
-  bool tangent_needed_ = true;
+  bool pattern_stale_ = true;
   double form_energy_ = 0, trial_form_energy_ = 0;
 };
 

@@ -18,10 +18,6 @@ class IncrementSolver {
 
   /// One attempt from the converged state to load factor lambda1 with prescribed values.
   bool run(double lambda1, const Eigen::VectorXd& target, IncrementReport& rep) {
-    if (model_.pattern_version() != pattern_version_) {  // contact pairs changed the pattern
-      pattern_version_ = model_.pattern_version();
-      analyzed_ = lu_analyzed_ = false;
-    }
     const Eigen::VectorXd& qn = model_.q();
     const auto& pres = model_.prescribed();
     Eigen::VectorXd dq_p = Eigen::VectorXd::Zero(qn.size());
@@ -126,6 +122,12 @@ class IncrementSolver {
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs, IncrementReport& rep) {
     ++rep.iterations;
     if (rhs.size() == 0) return rhs;  // everything prescribed
+    // The pattern is built at the first assembly that needs it and again when the contact
+    // pairs change it: analyse anew after either.
+    if (model_.pattern_version() != pattern_version_) {
+      pattern_version_ = model_.pattern_version();
+      analyzed_ = lu_analyzed_ = false;
+    }
     auto t0 = Clock::now();
     bool done = false;
     if (lin_.kind() == LinearSolverKind::cholmod && !fallback_) {

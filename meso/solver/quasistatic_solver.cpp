@@ -85,7 +85,6 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
                                  std::to_string(opt.step_safety),
                              "steps >= 1, 0 < safety < 1, records >= 1, interval >= 1");
   const auto t_start = Clock::now();
-  model.set_tangent_needed(false);
   const DofMap& dofs = model.dofs();
   const HexMesh& mesh = model.mesh();
   const std::vector<int>& act = model.active_index();
@@ -152,9 +151,10 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   Assembly a;
   f.setZero();
   Eigen::VectorXd R_ramp_end;
+  Eigen::VectorXd q1, w_old, w_mid;  // per step; kept to allocate once
   for (int n = 1; n <= total; ++n) {
     const double lam = smooth_ramp(static_cast<double>(n) / opt.steps);
-    Eigen::VectorXd q1 = q;
+    q1 = q;
     const Eigen::VectorXd p = path(lam);
     for (size_t k = 0; k < pres.size(); ++k)
       q1[pres[k]] = k < static_cast<size_t>(p.size()) ? p[k] : 0.0;
@@ -234,12 +234,12 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       if (den > 0) c = opt.damping_scale * 2 * std::sqrt(std::max(num, 0.0) / den);
     }
     c = std::min(c, 2.0);  // c dt / 2 <= 1: over-damping beyond it only slows the relaxation
-    const Eigen::VectorXd w_old = w;
+    w_old = w;
     // The damping acts on w minus its trend wbar (a moving average over `trend_steps`): the
     // steady fluctuation rate that the quasi-static path itself needs (yarns straightening as
     // the load grows) is not resisted, only the oscillation about it.
     w = ((1 - 0.5 * c) * w_old + f.cwiseQuotient(m) + c * wbar) / (1 + 0.5 * c);
-    const Eigen::VectorXd w_mid = 0.5 * (w + w_old);
+    w_mid = 0.5 * (w + w_old);
     Wd += c * (m.cwiseProduct(w_mid - wbar)).dot(w_mid);
     // In the hold the load stands still: no trend to keep.
     if (n >= opt.steps) wbar.setZero();
