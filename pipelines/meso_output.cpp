@@ -96,6 +96,11 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
     std::fflush(stdout);
   };
   const auto cases = wm::run_virtual_tests(cell.mesh, spec, o.threads, progress);
+  if (!o.quiet)
+    for (const auto& c : cases)
+      if (!c.mirror_of.empty())
+        std::printf("  %-14s the mirror image of %s (the cell maps onto itself with warp and weft "
+                    "exchanged)\n", c.name.c_str(), c.mirror_of.c_str());
   nlohmann::json summary;
   summary["input"] = weave_path;
   summary["input_hash"] = meso_input_hash(weave_path, o);

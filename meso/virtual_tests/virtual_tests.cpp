@@ -10,6 +10,7 @@
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
 #include "common/tension_potential.hpp"
+#include "meso/mesh/mesh_symmetry.hpp"
 #include "meso/solver/macro_loads.hpp"
 
 namespace wovenform::meso {
@@ -150,6 +151,7 @@ nlohmann::json LoadCaseResult::to_json() const {
   if (!ok) j["diagnosis"] = diagnosis;
   if (name != "shear") j["k"] = std::isinf(k) ? nlohmann::json("inf") : nlohmann::json(k);
   j["method"] = method;
+  if (!mirror_of.empty()) j["mirror_of"] = mirror_of;
   j["dof"] = dof;
   j["increments"] = increments;
   j["failed_attempts"] = cutbacks;
@@ -268,6 +270,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.explicit_biaxial.steps = v.at("explicit_steps_biaxial");
   s.explicit_shear.steps = v.at("explicit_steps_shear");
   s.explicit_shear.stop_when_dynamic = v.at("explicit_shear_when_dynamic") == "stop";
+  s.mirror_balanced = v.at("mirror_balanced");
   s.grid_points = v.at("grid_points");
   s.shear_points = v.at("shear_points");
   return s;
@@ -314,15 +317,44 @@ LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
   return run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress);
 }
 
+namespace {
+/// Ray k from its mirror image (the ray 1 / k of a warp-weft symmetric cell): the components
+/// exchanged, nothing computed.
+LoadCaseResult mirrored(const LoadCaseResult& src, double k) {
+  LoadCaseResult r = src;
+  r.name = k_name(k);
+  r.k = k;
+  r.mirror_of = src.name;
+  std::swap(r.eps11, r.eps22);
+  std::swap(r.t11_N, r.t22_N);
+  if (!r.ok) r.diagnosis = "mirror of " + src.name + ": " + src.diagnosis;
+  r.increments = r.newton_iterations = r.cutbacks = r.explicit_steps = 0;
+  r.wall_s = r.assembly_s = r.factorization_s = r.solve_s = r.contact_search_s = 0;
+  return r;
+}
+}  // namespace
+
 std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
                                               int threads, const CaseProgress& progress) {
   const int nk = static_cast<int>(spec.k_values.size());
   std::vector<LoadCaseResult> out(nk + 1);
   std::vector<std::string> input_error(nk + 1);
-  // The shear case is the longest: start it first.
+  // Rays k > 1 with their mirror 1 / k in the list, on a warp-weft symmetric cell.
+  std::vector<int> source(nk, -1);
+  if (spec.mirror_balanced && warp_weft_mirror(mesh))
+    for (int i = 0; i < nk; ++i) {
+      const double k = spec.k_values[i];
+      if (!(k > 1)) continue;
+      const double m = std::isinf(k) ? 0.0 : 1 / k;
+      for (int j = 0; j < nk; ++j)
+        if (std::abs(spec.k_values[j] - m) <= 1e-12 * std::max(1.0, m)) source[i] = j;
+    }
+  std::vector<int> todo = {nk};  // the shear case is the longest: start it first
+  for (int i = 0; i < nk; ++i)
+    if (source[i] < 0) todo.push_back(i);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(threads, 1))
-  for (int c = 0; c <= nk; ++c) {
-    const int idx = c == 0 ? nk : c - 1;
+  for (int c = 0; c < static_cast<int>(todo.size()); ++c) {
+    const int idx = todo[c];
     try {
       out[idx] = idx == nk ? run_shear(mesh, spec, progress)
                            : run_biaxial(mesh, spec, spec.k_values[idx], progress);
@@ -335,6 +367,8 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
   }
   for (const auto& e : input_error)
     if (!e.empty()) throw common::InputError(e);
+  for (int i = 0; i < nk; ++i)
+    if (source[i] >= 0) out[i] = mirrored(out[source[i]], spec.k_values[i]);
   return out;
 }
 
@@ -432,7 +466,12 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
   t.warp_spacing_mm = mesh.warp_spacing_mm;
   t.weft_spacing_mm = mesh.weft_spacing_mm;
   std::ostringstream notes;
-  notes << "tension: " << rays.size() << " biaxial rays eps22 = k eps11, grid interpolated "
+  const long n_mirrored = std::count_if(cases.begin(), cases.end(), [](const LoadCaseResult& r) {
+    return !r.mirror_of.empty();
+  });
+  notes << "tension: " << rays.size() << " biaxial rays eps22 = k eps11 (" << n_mirrored
+        << " of them the mirror images of rays 1 / k: the cell maps onto itself with warp and "
+        << "weft exchanged), grid interpolated "
         << "linearly along the neighbouring rays at the same normalised radius, then linearly in "
         << "the polar angle; " << clamped << " negative grid values set to 0. shear: "
         << shear->method << ", reached " << g.back() * 180 / M_PI << " deg of "

@@ -40,6 +40,10 @@ struct VirtualTestSpec {
   int increments_shear = 30;
   int grid_points = 11;           ///< tension table points per axis
   int shear_points = 31;
+  /// When the cell is its own mirror image with warp and weft exchanged
+  /// (meso/mesh/mesh_symmetry.hpp), a ray k > 1 whose mirror 1 / k is in k_values is that ray
+  /// with the components exchanged instead of a computation of its own.
+  bool mirror_balanced = true;
 };
 
 /// Reads the "material", "contact", "virtual_tests" keys of a schema-validated weave document
@@ -56,6 +60,7 @@ struct LoadCaseResult {
   /// shear angle [rad], couple per crossover cell p1 x p2 [N mm] (the macro tables' cell).
   std::vector<double> eps11, eps22, t11_N, t22_N, gamma_rad, couple_Nmm;
   std::string method;               ///< "explicit_quasistatic" or "newton"
+  std::string mirror_of;            ///< the ray it mirrors (VirtualTestSpec::mirror_balanced)
   int dof = 0, increments = 0, newton_iterations = 0, cutbacks = 0;
   int explicit_steps = 0;
   double damping_work_mJ = 0, kinetic_mJ = 0, kinetic_to_internal_max = 0;
@@ -89,7 +94,9 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress = {});
 
-/// All cases (biaxial rays then shear), `threads` at a time (independent models).
+/// All cases (biaxial rays then shear), `threads` at a time (independent models); the rays
+/// k > 1 of a cell that is its own warp-weft mirror image are mirrored from 1 / k (costs zero,
+/// mirror_of set) when spec.mirror_balanced.
 std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
                                               int threads, const CaseProgress& progress = {});
 
