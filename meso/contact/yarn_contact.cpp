@@ -102,30 +102,32 @@ void normal_law(double k, double delta, double g, double& p, double& dp, double&
 bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                           double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
                           const Eigen::Vector2d& start) {
-  // point and tangents of the bilinear face at xi
+  // The bilinear face x(a, b) = c0 + a c1 + b c2 + a b c3: tangents c1 + b c3, c2 + a c3, and
+  // the only second derivative x_ab = c3.
+  const Eigen::Vector3d c0 = 0.25 * (x[0] + x[1] + x[2] + x[3]);
+  const Eigen::Vector3d c1 = 0.25 * (-x[0] + x[1] + x[2] - x[3]);
+  const Eigen::Vector3d c2 = 0.25 * (-x[0] - x[1] + x[2] + x[3]);
+  const Eigen::Vector3d c3 = 0.25 * (x[0] - x[1] + x[2] - x[3]);
   Eigen::Vector3d xm, ta, tb;
   auto surface_at = [&](const Eigen::Vector2d& q) {
-    const double a = q[0], b = q[1];
-    const Eigen::Vector4d N = shape(q);
-    const Eigen::Vector4d Na(-0.25 * (1 - b), 0.25 * (1 - b), 0.25 * (1 + b), -0.25 * (1 + b));
-    const Eigen::Vector4d Nb(-0.25 * (1 - a), -0.25 * (1 + a), 0.25 * (1 + a), 0.25 * (1 - a));
-    xm.setZero();
-    ta.setZero();
-    tb.setZero();
-    for (int k = 0; k < 4; ++k) xm += N[k] * x[k], ta += Na[k] * x[k], tb += Nb[k] * x[k];
+    ta = c1 + q[1] * c3;
+    tb = c2 + q[0] * c3;
+    xm = c0 + q[0] * c1 + q[1] * tb;
   };
-  // Gauss-Newton for the foot point. On a warped face seen from afar it may not settle in a
-  // few iterations: an unsettled xi is no projection (it once gave a node 0.34 mm from a face
-  // a "gap" of -0.03 mm, a penetration out of nothing).
+  // Newton for the foot point (the stationary point of |p - x(a, b)|^2), Gauss-Newton where
+  // the Newton matrix is not positive definite (far from a warped face). On a warped face seen
+  // from afar it may not settle in a few iterations: an unsettled xi is no projection (it once
+  // gave a node 0.34 mm from a face a "gap" of -0.03 mm, a penetration out of nothing).
   auto iterate = [&](const Eigen::Vector2d& from) {
     xi = from;
     for (int it = 0; it < 20; ++it) {
       surface_at(xi);
       const Eigen::Vector3d d = p - xm;
-      Eigen::Matrix2d A;
-      A << ta.dot(ta), ta.dot(tb), ta.dot(tb), tb.dot(tb);
-      const Eigen::Vector2d rhs(ta.dot(d), tb.dot(d));
-      const Eigen::Vector2d step = A.ldlt().solve(rhs);
+      const double a00 = ta.dot(ta), a11 = tb.dot(tb), r0 = ta.dot(d), r1 = tb.dot(d);
+      double a01 = ta.dot(tb) - c3.dot(d);
+      double det = a00 * a11 - a01 * a01;
+      if (!(det > 1e-12 * a00 * a11)) a01 = ta.dot(tb), det = a00 * a11 - a01 * a01;
+      const Eigen::Vector2d step((a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det);
       if (!step.allFinite()) return false;
       xi += step;
       if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face

@@ -138,17 +138,33 @@ M3<T> cayley(const M3<T>& W) {
 
 /// Transverse modulus of the crushing law (3.1). Rule for eps11 < 0: the fibre term is taken as
 /// max(eps11, 0)^q, i.e. a compressed fibre does not stiffen the section.
+/// x^e for x > 0; the exponents 1 and 2 (the paper's q and r) by multiplication.
+template <class T>
+T power(const T& x, double e) {
+  using std::pow;
+  if (e == 1.0) return x;
+  if (e == 2.0) return T(x * x);
+  return T(pow(x, e));
+}
+
 template <class T>
 T crushing_modulus(const YarnParams& p, const T& eps11, const T& eps_tt) {
   using std::abs;
-  using std::pow;
   if (p.E0_crush == 0.0 || !(scalar_value(eps11) > 0.0)) return T(p.E_eps) + T(0.0) * eps11;
-  return T(p.E0_crush) * pow(eps11, p.q) * pow(abs(eps_tt) + T(1e-300), p.r) + T(p.E_eps);
+  return T(p.E0_crush) * power<T>(eps11, p.q) * power<T>(abs(eps_tt) + T(1e-300), p.r) +
+         T(p.E_eps);
 }
 
 /// Normal-stiffness block C_n (3x3) of the orthotropic law for transverse moduli E2, E3.
 template <class T>
 M3<T> normal_stiffness(const YarnParams& p, const T& E2, const T& E3) {
+  if (p.nu12 == 0.0 && p.nu13 == 0.0 && p.nu23 == 0.0) {  // no Poisson coupling: diagonal
+    M3<T> C = M3<T>::Zero();
+    C(0, 0) = T(p.E1);
+    C(1, 1) = E2;
+    C(2, 2) = E3;
+    return C;
+  }
   M3<T> S;
   S(0, 0) = T(1.0 / p.E1);
   S(1, 1) = T(1.0) / E2;
