@@ -10,6 +10,7 @@
 #include "common/errors.hpp"
 #include "common/h5_file.hpp"
 #include "common/table_file.hpp"
+#include "common/tension_potential.hpp"
 
 using namespace wovenform::common;
 using wovenform::testing::TempDir;
@@ -209,4 +210,24 @@ TEST(TableFile, CsvNonUniformGridIsReported) {
       << "eps_warp,eps_weft,T11_N,T22_N\n0,0,0,0\n0,0.1,0,1\n0.1,0,1,0\n";
   EXPECT_NE(message_of([&] { read_tables_csv(d.dir.string()); }).find("full grid"),
             std::string::npos);
+}
+
+/// Every table set shipped in data/tables reads, starts at zero tension at rest, has a shear
+/// couple that does not decrease (what the forming solver needs), and its tensions are usable
+/// through their potential (stable at rest: the constructor throws otherwise).
+TEST(TableFile, ShippedTableSetsReadAndAreUsableAsPotentials) {
+  const std::string root = std::string(WOVENFORM_SOURCE_DIR) + "/data/tables";
+  int sets = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(root)) {
+    if (!entry.is_directory()) continue;
+    SCOPED_TRACE(entry.path().string());
+    const MaterialTables t = read_tables_csv(entry.path().string());
+    EXPECT_NEAR(t.t11_N(0.0, 0.0), 0.0, 1e-9);
+    EXPECT_NEAR(t.t22_N(0.0, 0.0), 0.0, 1e-9);
+    for (double g = 0.05; g < 1.05; g += 0.05) EXPECT_GE(t.c_Nmm(g) + 1e-12, t.c_Nmm(g - 0.05));
+    EXPECT_NO_THROW(TensionPotential(t.t11_N, t.t22_N, t.warp_spacing_mm, t.weft_spacing_mm,
+                                     entry.path().string()));
+    ++sets;
+  }
+  EXPECT_GE(sets, 2);
 }
