@@ -252,6 +252,7 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
   if (settings_.max_depth_mm < 0) settings_.max_depth_mm = 0.25 * settings_.search_margin_mm;
   state_.assign(slaves_.size(), {});
   trial_ = state_;
+  sleep_.assign(slaves_.size(), {});
 }
 
 bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
@@ -297,7 +298,6 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   for (const Candidate& c : cand) ++first[c.slave + 1];
   for (size_t k = 0; k < slaves_.size(); ++k) first[k + 1] += first[k];
   std::vector<Eigen::Vector2d> foot(cand.size(), Eigen::Vector2d::Zero());
-  sleep_.resize(slaves_.size());
   for (size_t k = 0; k < slaves_.size(); ++k) {
     const int n_new = first[k + 1] - first[k];
     const bool kept = first_.size() == first.size() && first_[k + 1] - first_[k] == n_new &&
@@ -542,7 +542,6 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
   using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic>;
   fluctuation_change(u0, H0, u1, H1);
   const double dH = (H1 - H0).norm();
-  sleep_.resize(slaves_.size());
   trial_move_.assign(slaves_.size(), 0.0);
   for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
     PointState& st = trial_[s];
