@@ -90,8 +90,10 @@ class MesoModel {
   DriverH drivers(const Eigen::VectorXd& q) const;
 
  private:
-  /// Element terms (always) and, lazily, the sparsity pattern (marked stale here).
+  /// The elements' dof terms (once, at construction).
   void build_terms();
+  /// The sparsity pattern and each element's positions in it; called by evaluate() with a
+  /// tangent when pattern_stale_ (set at construction, add_form and a change of couplings).
   void build_pattern();
   struct Term { int local; int reduced; double coef; };
   HexMesh mesh_;
