@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/errors.hpp"
+#include "common/work_sharing.hpp"
 
 namespace wovenform::meso {
 namespace {
@@ -126,12 +127,17 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
       const double a00 = ta.dot(ta), a11 = tb.dot(tb), r0 = ta.dot(d), r1 = tb.dot(d);
       double a01 = ta.dot(tb) - c3.dot(d);
       double det = a00 * a11 - a01 * a01;
-      if (!(det > 1e-12 * a00 * a11)) a01 = ta.dot(tb), det = a00 * a11 - a01 * a01;
+      const bool newton = det > 1e-12 * a00 * a11;
+      if (!newton) a01 = ta.dot(tb), det = a00 * a11 - a01 * a01;
       const Eigen::Vector2d step((a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det);
       if (!step.allFinite()) return false;
       xi += step;
       if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face
-      if (step.norm() < 1e-10) return true;
+      // Newton converges quadratically: after a step s the error is of order s^2 (the face's
+      // warp over its size times s^2 at most), so a step below 1e-5 leaves less than the 1e-10
+      // that Gauss-Newton, linear, must reach step by step. From the last foot (warm start) one
+      // step is then usually enough.
+      if (step.norm() < (newton ? 1e-5 : 1e-10)) return true;
     }
     return false;
   };
@@ -316,6 +322,7 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   if (offset_.empty()) {  // first search: the reference state
     offset_.assign(slaves_.size(), 0.0);
     if (settings_.stress_free_start) {
+      face_geometry(u);
       const double g_start = settings_.start_gap_fraction * settings_.ramp_mm;
       for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
         const Hit hit = closest(s, u, cx, cy);
@@ -370,20 +377,38 @@ double YarnContact::relative_move(int s, double reach, double dH) const {
   return node_move_[slaves_[s].node] + m + reach * dH;
 }
 
-Eigen::Vector3d YarnContact::face_normal(int face, const Eigen::VectorXd& u) const {
-  const auto x = [&](int k) {
-    const int n = faces_[face].nodes[k];
-    return Eigen::Vector3d(X_[n] + u.segment<3>(3 * n));
-  };
-  const Eigen::Vector3d nd = (x(2) - x(0)).cross(x(3) - x(1));
-  const double nn = nd.norm();
-  return nn > 0 ? Eigen::Vector3d(nd / nn) : Eigen::Vector3d::Zero();
+void YarnContact::face_geometry(const Eigen::VectorXd& u) {
+  geo_.resize(faces_.size());
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    FaceGeometry& g = geo_[f];
+    for (int k = 0; k < 4; ++k) {
+      const int n = faces_[f].nodes[k];
+      g.x[k] = X_[n] + u.segment<3>(3 * n);
+    }
+    g.centre = 0.25 * (g.x[0] + g.x[1] + g.x[2] + g.x[3]);
+    const Eigen::Vector3d a = g.x[2] - g.x[0], b = g.x[3] - g.x[1];
+    g.da = a.norm();
+    g.db = b.norm();
+    g.normal = a.cross(b);
+    g.ndn = g.normal.norm();
+    g.r2 = g.warp = 0;
+    if (!(g.ndn > 0)) {
+      g.normal.setZero();
+      continue;
+    }
+    g.normal /= g.ndn;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d e = g.x[k] - g.centre;
+      g.r2 = std::max(g.r2, e.squaredNorm());
+      g.warp = std::max(g.warp, std::abs(g.normal.dot(e)));
+    }
+  }
 }
 
 YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
                                       const Eigen::Vector3d& cy, double* budget) const {
   const int ns = slaves_[s].node;
-  const Eigen::Vector3d p = X_[ns] + u.segment<3>(3 * ns);
+  const Eigen::Vector3d p_cell = X_[ns] + u.segment<3>(3 * ns);
   const double off = offset_.empty() ? 0.0 : offset_[s];
   // Per master body (a yarn with its periodic images: one tube, whose faces continue across the
   // cell's border into the next image): the nearest of the faces' projections and of the edge
@@ -407,24 +432,20 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
   const double side_window = depth_window + off;
   for (int c = first_[s]; c < first_[s + 1]; ++c) {
     const Candidate& cd = candidates_[c];
-    std::array<Eigen::Vector3d, 4> xm;
-    const Eigen::Vector3d shift = cd.sx * cx + cd.sy * cy;
-    for (int k = 0; k < 4; ++k) {
-      const int n = faces_[cd.face].nodes[k];
-      xm[k] = X_[n] + u.segment<3>(3 * n) + shift;
-    }
+    // The face in the cell and the node shifted back by the image's vector: gaps, local
+    // coordinates and normals do not change under the translation.
+    const FaceGeometry& G = geo_[cd.face];
+    const std::array<Eigen::Vector3d, 4>& xm = G.x;
+    const Eigen::Vector3d p = p_cell - cd.sx * cx - cd.sy * cy;
     // Cheap rejection before the bilinear projection: the plane through the centroid with the
     // normal of the diagonals gives the gap within the face's warp w, and the face lies within
     // the circumradius r of the centroid.
-    const Eigen::Vector3d ctr = 0.25 * (xm[0] + xm[1] + xm[2] + xm[3]);
-    Eigen::Vector3d nd = (xm[2] - xm[0]).cross(xm[3] - xm[1]);  // also the face_normal
-    const double ndn = nd.norm();
+    const Eigen::Vector3d& nd = G.normal;
+    const double ndn = G.ndn;
     if (!(ndn > 0)) clear = 0;
     if (ndn > 0) {
-      nd /= ndn;
-      double r2 = 0, w = 0;
-      for (int k = 0; k < 4; ++k)
-        r2 = std::max(r2, (xm[k] - ctr).squaredNorm()), w = std::max(w, std::abs(nd.dot(xm[k] - ctr)));
+      const double r2 = G.r2, w = G.warp;
+      const Eigen::Vector3d& ctr = G.centre;
       const Eigen::Vector3d d = p - ctr;
       const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
       if (budget && clear > 0) {
@@ -441,7 +462,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
         // kappa per mm (its diagonals change by twice the motion, the unit vector by twice the
         // relative change of a x b), d moves by 1, the warp and the radius by 2 each; 10 % for
         // the second-order terms, which the cap at 5 % of the shorter diagonal keeps below that.
-        const double da = (xm[2] - xm[0]).norm(), db = (xm[3] - xm[1]).norm();
+        const double da = G.da, db = G.db;
         const double kappa = 4 * (da + db) / ndn;
         const double L = 1.1 * (7.3 + kappa * (2 * d.norm() + 2 * r));
         clear = margin > 0 ? std::min({clear, margin / L, 0.05 * std::min(da, db)}) : 0.0;
@@ -480,9 +501,9 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
         // The side of an edge point: the sum of the normals of the faces that meet there (the
         // face's own plane alone puts a point outside a convex edge behind the other face, and
         // one inside a concave edge in front of it).
-        Eigen::Vector3d nsum = nd;  // this face's face_normal, from the rejection above
+        Eigen::Vector3d nsum = nd;
         for (int k : ek)
-          if (k >= 0 && F.neighbour[k] >= 0) nsum += face_normal(F.neighbour[k], u);
+          if (k >= 0 && F.neighbour[k] >= 0) nsum += geo_[F.neighbour[k]].normal;
         const double d = std::abs(e.gap);
         if (d > 0) {
           const Eigen::Vector3d r = (e.gap > 0 ? 1.0 : -1.0) * d * e.normal;  // p - q
@@ -534,124 +555,151 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
 
 double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
                              const Eigen::VectorXd& u1, const DriverH& H1, bool tangent,
-                             Eigen::VectorXd& f, std::vector<Eigen::Triplet<double>>& K) {
+                             Eigen::VectorXd& f, std::vector<Eigen::Triplet<double>>& K,
+                             const common::WorkSharing* sharing) {
+  fluctuation_change(u0, H0, u1, H1);
+  face_geometry(u1);
+  trial_move_.assign(slaves_.size(), 0.0);
+  // The slaves in kParts fixed parts, on the lent threads (none with a tangent). Each part
+  // lists its forces; they are added in the slaves' order, as on one thread.
+  const int n = static_cast<int>(slaves_.size());
+  auto part = [&](int c) {
+    Part& P = parts_[c];
+    P.forces.clear();
+    P.energy = 0;
+    P.skipped = P.examined = 0;
+    for (int s = c * n / kParts; s < (c + 1) * n / kParts; ++s)
+      P.energy += examine(s, u0, H0, u1, H1, tangent ? &K : nullptr, P);
+  };
+  if (sharing && !tangent)
+    sharing->parallel_for(kParts, part);
+  else
+    for (int c = 0; c < kParts; ++c) part(c);
+  double energy = 0;
+  for (const Part& P : parts_) {
+    for (const SlaveForce& sf : P.forces) {
+      f.segment<3>(3 * slaves_[sf.slave].node) -= sf.F;  // -J^T F, J = dr/d(dofs of the pair)
+      const Candidate& cd = candidates_[sf.candidate];
+      for (int k = 0; k < 4; ++k) f.segment<3>(3 * faces_[cd.face].nodes[k]) += sf.N[k] * sf.F;
+      if (cd.sx) f.segment<3>(3 * num_nodes_) += cd.sx * Lx_ * sf.F;
+      if (cd.sy) f.segment<3>(3 * num_nodes_ + 3) += cd.sy * Ly_ * sf.F;
+    }
+    energy += P.energy;
+    skipped_ += P.skipped;
+    examined_ += P.examined;
+  }
+  return energy;
+}
+
+double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
+                            const Eigen::VectorXd& u1, const DriverH& H1,
+                            std::vector<Eigen::Triplet<double>>* K, Part& part) {
   const double mu = settings_.friction, delta = settings_.ramp_mm;
   const Eigen::Vector3d cx1 = Lx_ * (Eigen::Vector3d::UnitX() + H1.col(0));
   const Eigen::Vector3d cy1 = Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1));
-  double energy = 0;
-  using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic>;
-  fluctuation_change(u0, H0, u1, H1);
   const double dH = (H1 - H0).norm();
-  trial_move_.assign(slaves_.size(), 0.0);
-  for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
-    PointState& st = trial_[s];
-    const PointState& old = state_[s];
-    st = PointState{};
-    Sleep& z = sleep_[s];
-    if (z.budget > 0) {
-      trial_move_[s] = relative_move(s, z.reach, dH);
-      if (z.moved + trial_move_[s] < z.budget) {
-        ++skipped_;
-        continue;
-      }
+  using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 21>;
+  PointState& st = trial_[s];
+  const PointState& old = state_[s];
+  st = PointState{};
+  Sleep& z = sleep_[s];
+  if (z.budget > 0) {
+    trial_move_[s] = relative_move(s, z.reach, dH);
+    if (z.moved + trial_move_[s] < z.budget) {
+      ++part.skipped;
+      return 0;
     }
-    ++examined_;
-    const int ns = slaves_[s].node;
-    double budget = 0;
-    const Hit hit = closest(s, u1, cx1, cy1, &budget);
-    z = Sleep{};
-    if (budget > 0) {
-      // Reference in-plane reach of the pairs: the drivers move a master node relative to the
-      // slave by dH times it.
-      double reach = 0;
-      for (int c = first_[s]; c < first_[s + 1]; ++c) {
-        const Candidate& cd = candidates_[c];
-        const Eigen::Vector2d S(cd.sx * Lx_, cd.sy * Ly_);
-        for (int n : faces_[cd.face].nodes)
-          reach = std::max(reach, ((X_[ns] - X_[n]).head<2>() - S).norm());
-      }
-      trial_move_[s] = relative_move(s, reach, dH);
-      z = Sleep{budget, trial_move_[s], reach};
+  }
+  ++part.examined;
+  const int ns = slaves_[s].node;
+  double budget = 0;
+  const Hit hit = closest(s, u1, cx1, cy1, &budget);
+  z = Sleep{};
+  if (budget > 0) {
+    // Reference in-plane reach of the pairs: the drivers move a master node relative to the
+    // slave by dH times it.
+    double reach = 0;
+    for (int c = first_[s]; c < first_[s + 1]; ++c) {
+      const Candidate& cd = candidates_[c];
+      const Eigen::Vector2d S(cd.sx * Lx_, cd.sy * Ly_);
+      for (int n : faces_[cd.face].nodes)
+        reach = std::max(reach, ((X_[ns] - X_[n]).head<2>() - S).norm());
     }
-    if (hit.candidate < 0) continue;
-    const double best_gap = hit.gap + offset_[s];
-    if (best_gap >= delta) continue;
-    const Candidate& cd = candidates_[hit.candidate];
-    const Eigen::Vector4d N = shape(hit.xi);
-    // Generalized dofs of the pair and J = dr/dx, r = x_s - sum N_a x_a - shift.
-    std::vector<int> dofs;
-    for (int i = 0; i < 3; ++i) dofs.push_back(3 * ns + i);
-    for (int n : faces_[cd.face].nodes)
-      for (int i = 0; i < 3; ++i) dofs.push_back(3 * n + i);
-    const int nd0 = static_cast<int>(dofs.size());
+    trial_move_[s] = relative_move(s, reach, dH);
+    z = Sleep{budget, trial_move_[s], reach};
+  }
+  if (hit.candidate < 0) return 0;
+  const double best_gap = hit.gap + offset_[s];
+  if (best_gap >= delta) return 0;
+  const Candidate& cd = candidates_[hit.candidate];
+  const Eigen::Vector4d N = shape(hit.xi);
+  const std::array<int, 4>& fn = faces_[cd.face].nodes;
+  // r = x_s - sum N_a x_a - sx cx - sy cy (cx = Lx (e_x + H e_x), cy likewise): its increment
+  // at the fixed projection point.
+  Eigen::Vector3d dr = u1.segment<3>(3 * ns) - u0.segment<3>(3 * ns);
+  for (int k = 0; k < 4; ++k) dr -= N[k] * (u1.segment<3>(3 * fn[k]) - u0.segment<3>(3 * fn[k]));
+  if (cd.sx) dr -= cd.sx * Lx_ * (H1.col(0) - H0.col(0));
+  if (cd.sy) dr -= cd.sy * Ly_ * (H1.col(1) - H0.col(1));
+  const double kn = settings_.penalty_N_mm3 * slaves_[s].area;
+  const double kt = settings_.tangential_ratio * kn;
+  double pn, dpn, wn;
+  normal_law(kn, delta, best_gap, pn, dpn, wn);
+  const Eigen::Vector3d& n = hit.normal;
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
+  const Eigen::Vector3d t_tr = P * old.t - kt * (P * dr);
+  const double tn = t_tr.norm();
+  Eigen::Vector3d t = t_tr;
+  Eigen::Matrix3d dt_dr = -kt * P;  // dt/dr for stick
+  Eigen::RowVector3d dp_dr = dpn * n.transpose();
+  Eigen::Vector3d dt_dp = Eigen::Vector3d::Zero();
+  if (tn > mu * pn || mu * pn == 0) {  // slip: return to the cone (no cone: no stick)
+    const Eigen::Vector3d d = tn > 0 ? Eigen::Vector3d(t_tr / tn) : Eigen::Vector3d::Zero();
+    t = mu * pn * d;
+    dt_dr = (mu * pn / std::max(tn, 1e-300)) * (Eigen::Matrix3d::Identity() - d * d.transpose()) *
+            (-kt * P);
+    dt_dp = mu * d;
+    st.slip = true;
+    st.dissipation = mu * pn * (tn - mu * pn) / kt;
+  }
+  const Eigen::Vector3d F = pn * n + t;  // force of the contact on the slave [N]
+  st.active = true;
+  st.t = t;
+  st.F = F;
+  st.gap = best_gap;
+  st.energy = wn + t.squaredNorm() / (2 * kt);
+  part.forces.push_back({s, hit.candidate, N, F});
+  if (K) {
+    // Generalized dofs of the pair and J.
+    std::array<int, 21> dofs;
+    int nd = 0;
+    for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * ns + i;
+    for (int m : fn)
+      for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * m + i;
+    const int nd0 = nd;
     if (cd.sx)
-      for (int i = 0; i < 3; ++i) dofs.push_back(3 * num_nodes_ + i);
+      for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * num_nodes_ + i;
     if (cd.sy)
-      for (int i = 0; i < 3; ++i) dofs.push_back(3 * num_nodes_ + 3 + i);
-    const int nd = static_cast<int>(dofs.size());
+      for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * num_nodes_ + 3 + i;
     Mat J = Mat::Zero(3, nd);
     J.block<3, 3>(0, 0).setIdentity();
     for (int k = 0; k < 4; ++k) J.block<3, 3>(0, 3 + 3 * k) = -N[k] * Eigen::Matrix3d::Identity();
     int col = nd0;
     if (cd.sx) J.block<3, 3>(0, col) = -cd.sx * Lx_ * Eigen::Matrix3d::Identity(), col += 3;
     if (cd.sy) J.block<3, 3>(0, col) = -cd.sy * Ly_ * Eigen::Matrix3d::Identity();
-    // Relative displacement increment at the fixed projection point.
-    Eigen::VectorXd dx(nd);
-    for (int k = 0; k < nd; ++k) {
-      const int g = dofs[k];
-      if (g < 3 * num_nodes_) {
-        dx[k] = u1[g] - u0[g];
-      } else {
-        const int d = g - 3 * num_nodes_;
-        dx[k] = H1(d % 3, d / 3) - H0(d % 3, d / 3);
-      }
-    }
-    const Eigen::Vector3d dr = J * dx;
-    const double kn = settings_.penalty_N_mm3 * slaves_[s].area;
-    const double kt = settings_.tangential_ratio * kn;
-    double pn, dpn, wn;
-    normal_law(kn, delta, best_gap, pn, dpn, wn);
-    const Eigen::Vector3d& n = hit.normal;
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
-    const Eigen::Vector3d t_tr = P * old.t - kt * (P * dr);
-    const double tn = t_tr.norm();
-    Eigen::Vector3d t = t_tr;
-    Eigen::Matrix3d dt_dr = -kt * P;  // dt/dr for stick
-    Eigen::RowVector3d dp_dr = dpn * n.transpose();
-    Eigen::Vector3d dt_dp = Eigen::Vector3d::Zero();
-    if (tn > mu * pn || mu * pn == 0) {  // slip: return to the cone (no cone: no stick)
-      const Eigen::Vector3d d = tn > 0 ? Eigen::Vector3d(t_tr / tn) : Eigen::Vector3d::Zero();
-      t = mu * pn * d;
-      dt_dr = (mu * pn / std::max(tn, 1e-300)) * (Eigen::Matrix3d::Identity() - d * d.transpose()) *
-              (-kt * P);
-      dt_dp = mu * d;
-      st.slip = true;
-      st.dissipation = mu * pn * (tn - mu * pn) / kt;
-    }
-    const Eigen::Vector3d F = pn * n + t;  // force of the contact on the slave [N]
-    st.active = true;
-    st.t = t;
-    st.F = F;
-    st.gap = best_gap;
-    st.energy = wn + t.squaredNorm() / (2 * kt);
-    energy += st.energy;
-    const Eigen::VectorXd fe = -J.transpose() * F;
-    for (int k = 0; k < nd; ++k) f[dofs[k]] += fe[k];
-    if (tangent) {
-      Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
-      // On a border edge the normal is (x_s - q) / g (g signed: negative below a valley) and
-      // turns with the slave (q slides along the edge, or stays at a corner):
-      // p dn/dr = p (I - n n^T - e e^T) / g.
-      if (hit.on_border && std::abs(hit.gap) > 1e-12)
-        dF += (pn / hit.gap) * (Eigen::Matrix3d::Identity() - n * n.transpose() -
-                                hit.edge * hit.edge.transpose());
-      const Eigen::MatrixXd Ke = -J.transpose() * dF * J;
-      for (int a = 0; a < nd; ++a)
-        for (int b = 0; b < nd; ++b)
-          if (Ke(a, b) != 0.0) K.emplace_back(dofs[a], dofs[b], Ke(a, b));
-    }
+    Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
+    // On a border edge the normal is (x_s - q) / g (g signed: negative below a valley) and
+    // turns with the slave (q slides along the edge, or stays at a corner):
+    // p dn/dr = p (I - n n^T - e e^T) / g.
+    if (hit.on_border && std::abs(hit.gap) > 1e-12)
+      dF += (pn / hit.gap) * (Eigen::Matrix3d::Identity() - n * n.transpose() -
+                              hit.edge * hit.edge.transpose());
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 21, 21> Ke =
+        -J.transpose() * dF * J;
+    for (int a = 0; a < nd; ++a)
+      for (int b = 0; b < nd; ++b)
+        if (Ke(a, b) != 0.0) K->emplace_back(dofs[a], dofs[b], Ke(a, b));
   }
-  return energy;
+  return st.energy;
 }
 
 void YarnContact::add_row_bound(Eigen::VectorXd& rows) const {

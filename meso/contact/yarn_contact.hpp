@@ -79,7 +79,8 @@ class YarnContact : public ExtraForm {
   const std::vector<std::vector<int>>& couplings() const override;
   double evaluate(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
                   const DriverH& H1, bool tangent, Eigen::VectorXd& f,
-                  std::vector<Eigen::Triplet<double>>& K) override;
+                  std::vector<Eigen::Triplet<double>>& K,
+                  const common::WorkSharing* sharing = nullptr) override;
   void commit() override;
 
   /// Adds a Gershgorin bound of the contact stiffness (normal penalty and stick spring) to the
@@ -119,8 +120,19 @@ class YarnContact : public ExtraForm {
     std::array<bool, 4> free_edge = {};  ///< edge k (node k to k+1) bounds an open surface
     std::array<int, 4> neighbour = {-1, -1, -1, -1};  ///< face across edge k (same yarn), or -1
   };
-  /// Unit normal of a face from its diagonals at displacements u [-] (zero if degenerate).
-  Eigen::Vector3d face_normal(int face, const Eigen::VectorXd& u) const;
+  /// A face at the displacements of the evaluation, in the cell (no periodic shift).
+  struct FaceGeometry {
+    std::array<Eigen::Vector3d, 4> x;  ///< corners [mm]
+    Eigen::Vector3d centre;            ///< centroid [mm]
+    Eigen::Vector3d normal;            ///< unit normal of the diagonals (zero if degenerate)
+    double ndn = 0;                    ///< |diagonal a x diagonal b| [mm^2]
+    double da = 0, db = 0;             ///< diagonal lengths [mm]
+    double r2 = 0;                     ///< squared circumradius about the centroid [mm^2]
+    double warp = 0;                   ///< largest corner distance from the centroid's plane [mm]
+  };
+  /// geo_ of every face at displacements u (once per evaluation: each face is a candidate of
+  /// about a dozen slaves).
+  void face_geometry(const Eigen::VectorXd& u);
   struct Slave {
     int node, yarn;
     double area;  ///< tributary reference area [mm^2]
@@ -137,13 +149,30 @@ class YarnContact : public ExtraForm {
     bool on_border = false;  ///< on the face's border edges (normal turns with the slave)
     Eigen::Vector3d edge = Eigen::Vector3d::Zero();  ///< on_border: unit edge, zero at a corner
   };
-  /// The contact of slave s at (u, shift vectors cx, cy): the hit of the most engaged master
+  /// The contact of slave s at (u, shift vectors cx, cy), after face_geometry(u): the hit of the most engaged master
   /// body (rule in the class comment) whose gap with the offset is within the window;
   /// candidate -1 if none.
   /// budget (if given): the relative motion of the nodes that leaves the slave without a force
   /// (class comment); 0 when a candidate is within reach of the force window.
   Hit closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
               const Eigen::Vector3d& cy, double* budget = nullptr) const;
+  /// evaluate()'s slaves in kParts fixed parts, each listing the forces of its active slaves.
+  static constexpr int kParts = 16;  // slaves differ in cost (pressed or distant): small parts
+  struct SlaveForce {
+    int slave, candidate;
+    Eigen::Vector4d N;  ///< shape functions at the foot point
+    Eigen::Vector3d F;  ///< contact force on the slave [N]
+  };
+  struct Part {
+    std::vector<SlaveForce> forces;
+    double energy = 0;
+    long skipped = 0, examined = 0;
+  };
+  std::array<Part, kParts> parts_;
+  /// Slave s in evaluate() (after fluctuation_change and face_geometry): its trial state, sleep,
+  /// force (into the part) and, if K, its tangent; returns its energy [mJ].
+  double examine(int s, const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
+                 const DriverH& H1, std::vector<Eigen::Triplet<double>>* K, Part& part);
   /// Change of each node's fluctuation u - H X between two states, into node_move_, and its
   /// largest value on each face, into face_move_ [mm].
   void fluctuation_change(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
@@ -165,6 +194,7 @@ class YarnContact : public ExtraForm {
   std::vector<Face> faces_;
   std::vector<Slave> slaves_;
   std::vector<Candidate> candidates_;              ///< sorted by slave
+  std::vector<FaceGeometry> geo_;                  ///< face_geometry of the last evaluation
   /// Last settled foot point per candidate: the start of its next projection (a cache; the
   /// foot moves little from one step to the next). Reset when the candidates change.
   mutable std::vector<Eigen::Vector2d> foot_;

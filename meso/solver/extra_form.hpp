@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/work_sharing.hpp"
+
 namespace wovenform::meso {
 
 /// Columns H e1, H e2 of H = F_bar - I [-].
@@ -25,10 +27,12 @@ class ExtraForm {
   /// Trial evaluation from the converged state (u0, H0) to (u1, H1): adds the generalized
   /// internal force [N] to f (size 3*num_nodes + 6) and, with tangent, df/du1 to K as
   /// triplets (generalized dofs, entries inside one coupling group). Returns the trial energy
-  /// stored in the form [mJ].
+  /// stored in the form [mJ]. Without tangent the form may split its work over the threads
+  /// of `sharing` (if given); its results must not depend on their number.
   virtual double evaluate(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
                           const DriverH& H1, bool tangent, Eigen::VectorXd& f,
-                          std::vector<Eigen::Triplet<double>>& K) = 0;
+                          std::vector<Eigen::Triplet<double>>& K,
+                          const common::WorkSharing* sharing = nullptr) = 0;
   /// Accepts the last trial evaluation as converged (history such as friction tractions).
   virtual void commit() = 0;
   /// Adds a Gershgorin bound of the form's stiffness to per node dof row sums (flat, 3 per

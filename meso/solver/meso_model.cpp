@@ -140,45 +140,61 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
     if (dq_p) a.K_ap_dq = Eigen::VectorXd::Zero(num_active_);
   }
   double* vals = tangent ? a.K.valuePtr() : nullptr;
-  Hex8Result res;
   const int points = hex8_points(settings_.integration);
-  trial_hg_ = 0;
-  for (int e = 0; e < ne; ++e) {
-    Nodes8 ue0, ue1;
-    for (int k = 0; k < 8; ++k) {
-      const int n = mesh_.hexes[e][k];
-      ue0.col(k) = u0.segment<3>(3 * n);
-      ue1.col(k) = u1.segment<3>(3 * n);
-    }
-    const YarnParams& mat =
-        materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-    hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, state_[e].data(), tangent, res);
-    std::copy_n(res.state.begin(), points, trial_[e].begin());  // the element's points only
-    std::copy_n(res.sigma.begin(), points, trial_sigma_[e].begin());
-    trial_work_[e] = res.work_increment;
-    trial_hg_e_[e] = res.hourglass_energy;
-    trial_hg_ += res.hourglass_energy;
-    const auto& t = terms_[e];
-    for (const Term& r : t) fint[r.reduced] += r.coef * res.f[r.local];
-    if (tangent) {
-      const auto& pos = positions_[e];
-      const size_t nt = t.size();
-      for (size_t c = 0; c < nt; ++c)
-        for (size_t r = 0; r < nt; ++r) {
-          const int p = pos[r * nt + c];
-          if (p >= 0) vals[p] += t[r].coef * t[c].coef * res.K(t[r].local, t[c].local);
-        }
-      if (dq_p)
-        for (size_t c = 0; c < nt; ++c) {
-          if (active_[t[c].reduced] >= 0) continue;
-          const double dqc = (*dq_p)[t[c].reduced] * t[c].coef;
-          if (dqc == 0.0) continue;
+  // The elements in kChunks fixed parts, each into its own force buffer, summed in order: the
+  // same forces on any number of threads. A tangent is assembled on one thread.
+  std::array<double, kChunks> hg{};
+  const common::WorkSharing* sharing = tangent ? nullptr : sharing_;
+  auto chunk = [&](int c) {
+    Eigen::VectorXd& part = fint_part_[c];
+    part.setZero(dofs_.num_reduced());
+    Hex8Result res;
+    for (int e = c * ne / kChunks; e < (c + 1) * ne / kChunks; ++e) {
+      Nodes8 ue0, ue1;
+      for (int k = 0; k < 8; ++k) {
+        const int n = mesh_.hexes[e][k];
+        ue0.col(k) = u0.segment<3>(3 * n);
+        ue1.col(k) = u1.segment<3>(3 * n);
+      }
+      const YarnParams& mat =
+          materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+      hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, state_[e].data(), tangent, res);
+      std::copy_n(res.state.begin(), points, trial_[e].begin());  // the element's points only
+      std::copy_n(res.sigma.begin(), points, trial_sigma_[e].begin());
+      trial_work_[e] = res.work_increment;
+      trial_hg_e_[e] = res.hourglass_energy;
+      hg[c] += res.hourglass_energy;
+      const auto& t = terms_[e];
+      for (const Term& r : t) part[r.reduced] += r.coef * res.f[r.local];
+      if (tangent) {
+        const auto& pos = positions_[e];
+        const size_t nt = t.size();
+        for (size_t col = 0; col < nt; ++col)
           for (size_t r = 0; r < nt; ++r) {
-            const int row = active_[t[r].reduced];
-            if (row >= 0) a.K_ap_dq[row] += t[r].coef * res.K(t[r].local, t[c].local) * dqc;
+            const int p = pos[r * nt + col];
+            if (p >= 0) vals[p] += t[r].coef * t[col].coef * res.K(t[r].local, t[col].local);
           }
-        }
+        if (dq_p)
+          for (size_t col = 0; col < nt; ++col) {
+            if (active_[t[col].reduced] >= 0) continue;
+            const double dqc = (*dq_p)[t[col].reduced] * t[col].coef;
+            if (dqc == 0.0) continue;
+            for (size_t r = 0; r < nt; ++r) {
+              const int row = active_[t[r].reduced];
+              if (row >= 0) a.K_ap_dq[row] += t[r].coef * res.K(t[r].local, t[col].local) * dqc;
+            }
+          }
+      }
     }
+  };
+  if (sharing)
+    sharing->parallel_for(kChunks, chunk);
+  else
+    for (int c = 0; c < kChunks; ++c) chunk(c);
+  trial_hg_ = 0;
+  for (int c = 0; c < kChunks; ++c) {
+    fint += fint_part_[c];
+    trial_hg_ += hg[c];
   }
   trial_form_energy_ = 0;
   if (!forms_.empty()) {
@@ -189,7 +205,7 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
     std::vector<Eigen::Triplet<double>>& kg = kg_;
     kg.clear();
     for (const auto& form : forms_)
-      trial_form_energy_ += form->evaluate(u0, H0, u1, H1, tangent, fg, kg);
+      trial_form_energy_ += form->evaluate(u0, H0, u1, H1, tangent, fg, kg, sharing);
     for (int g = 0; g < 3 * nn + 6; ++g)
       if (fg[g] != 0.0)
         for (const DofTerm& d : generalized_terms(g)) fint[d.reduced] += d.coef * fg[g];
@@ -261,19 +277,30 @@ void MesoModel::update_forms() {
 
 Eigen::VectorXd MesoModel::element_row_bound() const {
   const Eigen::VectorXd& u = displacements();
-  Eigen::VectorXd rows = Eigen::VectorXd::Zero(u.size());
-  Hex8Result res;
   const int ne = static_cast<int>(mesh_.hexes.size());
-  for (int e = 0; e < ne; ++e) {
-    Nodes8 ue;
-    for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
-    const YarnParams& mat =
-        materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-    hex8_evaluate(refs_[e], settings_, mat, ue, ue, state_[e].data(), true, res);
-    for (int a = 0; a < 8; ++a)
-      for (int i = 0; i < 3; ++i)
-        rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();
-  }
+  // A tangent of every element (automatic differentiation), in kChunks parts summed in order.
+  std::array<Eigen::VectorXd, kChunks> part;
+  auto chunk = [&](int c) {
+    Eigen::VectorXd& rows = part[c];
+    rows.setZero(u.size());
+    Hex8Result res;
+    for (int e = c * ne / kChunks; e < (c + 1) * ne / kChunks; ++e) {
+      Nodes8 ue;
+      for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
+      const YarnParams& mat =
+          materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+      hex8_evaluate(refs_[e], settings_, mat, ue, ue, state_[e].data(), true, res);
+      for (int a = 0; a < 8; ++a)
+        for (int i = 0; i < 3; ++i)
+          rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();
+    }
+  };
+  if (sharing_)
+    sharing_->parallel_for(kChunks, chunk);
+  else
+    for (int c = 0; c < kChunks; ++c) chunk(c);
+  Eigen::VectorXd rows = part[0];
+  for (int c = 1; c < kChunks; ++c) rows += part[c];
   return rows;
 }
 

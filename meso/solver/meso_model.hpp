@@ -4,10 +4,12 @@
 /// Assembly goes into a sparsity pattern built once (active x active reduced dofs).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <array>
 #include <functional>
 #include <memory>
 #include <vector>
 
+#include "common/work_sharing.hpp"
 #include "meso/constraints/periodic_constraints.hpp"
 #include "meso/elements/hex8.hpp"
 #include "meso/mesh/hex_mesh.hpp"
@@ -88,6 +90,12 @@ class MesoModel {
   double form_energy() const { return form_energy_; }
   /// Drivers H at the reduced dofs q.
   DriverH drivers(const Eigen::VectorXd& q) const;
+  /// Threads lent by the loop over the load cases (common::WorkSharing): an evaluation without
+  /// tangent and element_row_bound run their element loops in kChunks fixed parts on them
+  /// (parts summed in order: the same results on any number of threads), and the contact its
+  /// slaves.
+  void share_work(const common::WorkSharing* sharing) { sharing_ = sharing; }
+  static constexpr int kChunks = 4;
 
  private:
   /// The elements' dof terms (once, at construction).
@@ -96,6 +104,8 @@ class MesoModel {
   /// tangent when pattern_stale_ (set at construction, add_form and a change of couplings).
   void build_pattern();
   struct Term { int local; int reduced; double coef; };
+  const common::WorkSharing* sharing_ = nullptr;
+  std::array<Eigen::VectorXd, kChunks> fint_part_;  // evaluate()'s per-part element forces
   HexMesh mesh_;
   std::vector<YarnParams> materials_;
   Hex8Settings settings_;

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -35,7 +36,8 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
                         const std::function<MacroH(double)>& H,
                         const std::function<void(LoadCaseResult&, const MacroH& R, const MacroH& h)>&
                             record,
-                        int increments, const CaseProgress& progress) {
+                        int increments, const CaseProgress& progress,
+                        const common::WorkSharing* sharing) {
   const auto t0 = common::Clock::now();
   LoadCaseResult res;
   res.name = name;
@@ -47,6 +49,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
         [](const DofMap& d) { return macro_prescribed(d, pinned_node(d)); });
     contact = std::make_shared<YarnContact>(mesh, spec.contact);
     model->add_form(contact);
+    model->share_work(sharing);
   } catch (const common::InputError&) {
     throw;
   }
@@ -277,7 +280,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
 }
 
 LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
-                           const CaseProgress& progress) {
+                           const CaseProgress& progress, const common::WorkSharing* sharing) {
   const double e = spec.max_strain;
   auto H = [=](double lambda) {
     MacroH h = MacroH::Zero();
@@ -296,13 +299,14 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
     r.t11_N.push_back(warp_tension_per_yarn(mesh, R));
     r.t22_N.push_back(weft_tension_per_yarn(mesh, R));
   };
-  LoadCaseResult r = run_case(mesh, spec, k_name(k), H, record, spec.increments_biaxial, progress);
+  LoadCaseResult r =
+      run_case(mesh, spec, k_name(k), H, record, spec.increments_biaxial, progress, sharing);
   r.k = k;
   return r;
 }
 
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
-                         const CaseProgress& progress) {
+                         const CaseProgress& progress, const common::WorkSharing* sharing) {
   const double gmax = spec.shear_max_rad;
   auto H = [=](double lambda) { return shear_H(lambda * gmax); };
   auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h) {
@@ -314,7 +318,7 @@ LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
     const double cells = mesh.cell_x_mm * mesh.cell_y_mm / (mesh.warp_spacing_mm * mesh.weft_spacing_mm);
     r.couple_Nmm.push_back(shear_couple(R, g) / cells);
   };
-  return run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress);
+  return run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress, sharing);
 }
 
 namespace {
@@ -352,18 +356,29 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
   std::vector<int> todo = {nk};  // the shear case is the longest: start it first
   for (int i = 0; i < nk; ++i)
     if (source[i] < 0) todo.push_back(i);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::max(threads, 1))
-  for (int c = 0; c < static_cast<int>(todo.size()); ++c) {
-    const int idx = todo[c];
-    try {
-      out[idx] = idx == nk ? run_shear(mesh, spec, progress)
-                           : run_biaxial(mesh, spec, spec.k_values[idx], progress);
-    } catch (const common::InputError& e) {
-      input_error[idx] = e.what();
-    } catch (const std::exception& e) {
-      out[idx].name = idx == nk ? "shear" : k_name(spec.k_values[idx]);
-      out[idx].diagnosis = e.what();
+  common::WorkSharing sharing;
+  const int nt = std::max(threads, 1);
+  std::atomic<int> next{0}, left{0};
+  const int n_todo = static_cast<int>(todo.size());
+#pragma omp parallel num_threads(nt)
+  {
+    for (int c; (c = next++) < n_todo;) {
+      const int idx = todo[c];
+      try {
+        out[idx] = idx == nk ? run_shear(mesh, spec, progress, &sharing)
+                             : run_biaxial(mesh, spec, spec.k_values[idx], progress, &sharing);
+      } catch (const common::InputError& e) {
+        input_error[idx] = e.what();
+      } catch (const std::exception& e) {
+        out[idx].name = idx == nk ? "shear" : k_name(spec.k_values[idx]);
+        out[idx].diagnosis = e.what();
+      }
     }
+    // No case left for this thread: it serves those still running, the last one ends that.
+    if (++left == omp_get_num_threads())
+      sharing.stop();
+    else
+      sharing.serve();
   }
   for (const auto& e : input_error)
     if (!e.empty()) throw common::InputError(e);

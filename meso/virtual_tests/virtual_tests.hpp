@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/material_tables.hpp"
+#include "common/work_sharing.hpp"
 #include "meso/contact/yarn_contact.hpp"
 #include "meso/mesh/hex_mesh.hpp"
 #include "meso/solver/newton_solver.hpp"
@@ -89,14 +90,18 @@ using CaseProgress = std::function<void(const std::string& name, const Increment
 
 /// Runs one biaxial ray / the shear test from the unloaded cell. Never throws a numerical error:
 /// a case that does not converge comes back with ok = false, its diagnosis and the converged part.
+/// sharing: threads lent to the case's explicit steps (MesoModel::share_work), or none.
 LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
-                           const CaseProgress& progress = {});
+                           const CaseProgress& progress = {},
+                           const common::WorkSharing* sharing = nullptr);
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
-                         const CaseProgress& progress = {});
+                         const CaseProgress& progress = {}, const common::WorkSharing* sharing = nullptr);
 
-/// All cases (biaxial rays then shear), `threads` at a time (independent models); the rays
-/// k > 1 of a cell that is its own warp-weft mirror image are mirrored from 1 / k (costs zero,
-/// mirror_of set) when spec.mirror_balanced.
+/// All cases (biaxial rays then shear), `threads` at a time (independent models), the shear
+/// first (the longest); a thread that finds no case left lends itself to the cases still
+/// running (their explicit steps split their element and contact loops; the same results on
+/// any number of threads). The rays k > 1 of a cell that is its own warp-weft mirror image are
+/// mirrored from 1 / k (costs zero, mirror_of set) when spec.mirror_balanced.
 std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
                                               int threads, const CaseProgress& progress = {});
 

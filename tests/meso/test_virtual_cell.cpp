@@ -6,12 +6,15 @@
 // converging test is frictionless on purpose.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <thread>
 
 #include "common/config.hpp"
 #include "common/stopwatch.hpp"
+#include "common/work_sharing.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/mesh/cell_mesh.hpp"
 #include "meso/solver/macro_loads.hpp"
@@ -131,3 +134,36 @@ TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
   EXPECT_GT(r.t22_N.back(), 0.0);
 }
 
+
+// A case whose explicit steps are shared with a serving thread (run_virtual_tests lends the
+// threads that have no case left) computes the same numbers, bit for bit, as on its own thread:
+// the element and contact loops are cut into fixed parts summed in order. Shear with friction:
+// contact active, sliding, the elements' stiffness bound refreshed (mass update) on the way.
+TEST(VirtualCell, SharedStepsGiveTheSameCurveBitForBit) {
+  const Cell& c = coarse_cell();
+  VirtualTestSpec spec = c.spec;
+  spec.shear_max_rad = 30 * M_PI / 180;
+  spec.explicit_shear.steps = 1200;
+  spec.explicit_shear.records = 6;
+  spec.explicit_shear.mass_update_interval = 300;
+  spec.explicit_shear.stop_when_dynamic = false;
+  const LoadCaseResult alone = run_shear(c.cell.mesh, spec);
+  common::WorkSharing sharing;
+  std::thread server([&] { sharing.serve(); });
+  while (sharing.serving() == 0) std::this_thread::yield();
+  const LoadCaseResult shared = run_shear(c.cell.mesh, spec, {}, &sharing);
+  sharing.stop();
+  server.join();
+  std::printf("parts run by the server: %ld\n", sharing.parts_served());
+  EXPECT_GT(sharing.parts_served(), 1000);
+  ASSERT_TRUE(alone.ok) << alone.diagnosis;
+  ASSERT_TRUE(shared.ok) << shared.diagnosis;
+  ASSERT_EQ(alone.couple_Nmm.size(), shared.couple_Nmm.size());
+  std::printf("shear to 30 deg: couple %.6g N mm, contact active %d, internal %.6g mJ\n",
+              alone.couple_Nmm.back(), alone.contact_active, alone.internal_energy_mJ);
+  EXPECT_GT(alone.contact_active, 0);
+  for (size_t i = 0; i < alone.couple_Nmm.size(); ++i)
+    EXPECT_EQ(alone.couple_Nmm[i], shared.couple_Nmm[i]) << "record " << i;
+  EXPECT_EQ(alone.internal_energy_mJ, shared.internal_energy_mJ);
+  EXPECT_EQ(alone.friction_dissipation_mJ, shared.friction_dissipation_mJ);
+}
