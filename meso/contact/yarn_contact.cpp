@@ -259,6 +259,7 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
   state_.assign(slaves_.size(), {});
   trial_ = state_;
   sleep_.assign(slaves_.size(), {});
+  last_hit_.assign(slaves_.size(), -1);
 }
 
 bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
@@ -312,7 +313,7 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
     if (kept)
       std::copy(foot_.begin() + first_[k], foot_.begin() + first_[k + 1], foot.begin() + first[k]);
     else
-      sleep_[k] = Sleep{};
+      sleep_[k] = Sleep{}, last_hit_[k] = -1;
   }
   candidates_ = std::move(cand);
   first_ = std::move(first);
@@ -430,7 +431,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
   double clear = 1e300;
   const double depth_window = std::max(settings_.max_depth_mm, settings_.ramp_mm);
   const double side_window = depth_window + off;
-  for (int c = first_[s]; c < first_[s + 1]; ++c) {
+  auto visit = [&](int c) {
     const Candidate& cd = candidates_[c];
     // The face in the cell and the node shifted back by the image's vector: gaps, local
     // coordinates and normals do not change under the translation.
@@ -467,7 +468,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
         const double L = 1.1 * (7.3 + kappa * (2 * d.norm() + 2 * r));
         clear = margin > 0 ? std::min({clear, margin / L, 0.05 * std::min(da, db)}) : 0.0;
       }
-      if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) continue;
+      if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) return;
       const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
       // beyond the border: an edge point in front within the window, or one behind within
       // the depth window, lies at most sqrt(window^2 - g^2) farther out in the plane
@@ -475,17 +476,29 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
       const double g_lo = std::max(std::abs(g_est) - slack, 0.0);
       const double reach =
           1.1 * std::sqrt(r2) + std::sqrt(std::max(lim * lim - g_lo * g_lo, 0.0)) + slack;
-      if (inplane2 > reach * reach) continue;
+      if (inplane2 > reach * reach) return;
+    }
+    const int yarn = faces_[cd.face].yarn;
+    int b = 0;
+    while (b < nb && bodies[b].yarn != yarn) ++b;
+    // A body that projects the node (no valley rule) only takes a nearer point: a face none of
+    // whose points (within the projection's 2 % tolerance: 1.0404 times the corners' spread)
+    // comes nearer than the body's hit changes nothing.
+    if (b < nb && bodies[b].projected && bodies[b].hit.candidate >= 0 && ndn > 0) {
+      const Eigen::Vector3d d = p - G.centre;
+      const double gn = std::max(std::abs(nd.dot(d)) - 1.0404 * G.warp, 0.0);
+      const double gi = std::max(
+          std::sqrt(std::max(d.squaredNorm() - nd.dot(d) * nd.dot(d), 0.0)) - 1.0404 * std::sqrt(G.r2),
+          0.0);
+      const double near = bodies[b].hit.gap;
+      if (gn * gn + gi * gi > near * near) return;
     }
     Hit h;
     h.candidate = c;
     const bool inside = project(xm, p, h.gap, h.xi, h.normal, foot_[c]);
     foot_[c] = h.xi;
-    const int yarn = faces_[cd.face].yarn;
-    int b = 0;
-    while (b < nb && bodies[b].yarn != yarn) ++b;
     if (b == nb) {
-      if (nb == 8) continue;  // more yarns than a crossing can hold: keep the first ones
+      if (nb == 8) return;  // more yarns than a crossing can hold: keep the first ones
       bodies[nb++] = Body{yarn, Hit{}, Hit{}};
     }
     Body& B = bodies[b];
@@ -520,22 +533,28 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
           // face projects the node, or it lies below a valley (then this edge point).
           if (!(F.free_edge[ek[0]] || (ek[1] >= 0 && F.free_edge[ek[1]]))) {
             if (B.valley.candidate < 0 || -e.gap < -B.valley.gap) B.valley = e;
-            continue;
+            return;
           }
           if (!(inside && h.gap < 0)) {
             B.blocked = std::min(B.blocked, -e.gap);
-            continue;
+            return;
           }
         }
       } else if (!(inside && h.gap < 0)) {
-        continue;
+        return;
       }
     }
     if (h.gap >= 0) B.front = std::min(B.front, h.gap);
     const double ge = h.gap + off;
-    if (ge >= window || ge < -settings_.max_depth_mm) continue;
+    if (ge >= window || ge < -settings_.max_depth_mm) return;
     if (B.hit.candidate < 0 || std::abs(h.gap) < std::abs(B.hit.gap)) B.hit = h;
-  }
+  };
+  // The last contact's candidate first: its body then projects the node and the faces that
+  // cannot come nearer are passed over (see visit).
+  const int last = first_[s] + last_hit_[s];
+  if (last_hit_[s] >= 0 && last < first_[s + 1]) visit(last);
+  for (int c = first_[s]; c < first_[s + 1]; ++c)
+    if (c != last || last_hit_[s] < 0) visit(c);
   if (budget) *budget = first_[s] == first_[s + 1] ? 1e300 : clear;
   Hit best;
   for (int b = 0; b < nb; ++b) {
@@ -550,6 +569,7 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
       B.hit = B.valley;
     if (B.hit.candidate >= 0 && (best.candidate < 0 || B.hit.gap < best.gap)) best = B.hit;
   }
+  if (best.candidate >= 0) last_hit_[s] = best.candidate - first_[s];
   return best;
 }
 

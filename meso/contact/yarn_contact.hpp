@@ -28,6 +28,10 @@
 /// drivers H times the pair's reference distance; until it reaches that budget the slave is
 /// skipped (no force, as a full examination would find). A Newton trial far from the converged
 /// state wakes the slaves it reaches. Skipping changes nothing but the projections' warm starts.
+/// Within an examination the last contact's face comes first; once a face of a body projects
+/// the node, the body's other faces that cannot come nearer than its hit (their distance
+/// bounded from the centroid's plane, the warp and the circumradius) are passed over: the
+/// valley rule is off for such a body, so only a nearer point could change its hit.
 /// Units mm, N.
 #include <array>
 #include <vector>
@@ -207,6 +211,9 @@ class YarnContact : public ExtraForm {
     double budget = 0, moved = 0, reach = 0;
   };
   std::vector<Sleep> sleep_;
+  /// Per slave: its last contact's candidate, relative to first_ (-1: none since the search),
+  /// examined first by closest() (written there: one slave per thread).
+  mutable std::vector<int> last_hit_;
   std::vector<double> trial_move_;             ///< relative_move of the last evaluation
   std::vector<double> node_move_, face_move_;  ///< fluctuation_change of the last evaluation
   long skipped_ = 0, examined_ = 0;

@@ -437,3 +437,72 @@ TEST(ContactSkipsDistantSlaves, ForcesEqualThoseOfAFullExamination) {
   EXPECT_EQ(first_force, fresh_first_force);
   EXPECT_LT(worst, 1e-9 * scale);
 }
+
+/// Faces that cannot come nearer than the hit of a body that projects the node are passed over,
+/// the last contact's face examined first (YarnContact::closest). A slave slides at 0.05 mm
+/// over a floor towards a wall rising from it (a concave corner of one master body): near the
+/// wall the wall is nearer than the floor that still projects the node, and the contact must
+/// turn to it, as a contact built afresh (which examines the wall first) finds at every step.
+TEST(ContactNearerFace, TheWallTakesOverFromTheFloorThatWasTheLastContact) {
+  HexMesh mesh;
+  mesh.nodes = {{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}, {-1, -1, 0}, {-1, 1, 0}};
+  const double h = 0.02;
+  const Eigen::Vector3d corner[4] = {{0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
+  for (int k = 0; k < 4; ++k) mesh.nodes.push_back(corner[k]);
+  // wall (normal -x) first, floor (normal +z) second: a fresh contact examines the wall first
+  mesh.yarn_surface = {{{{0, 3, 2, 1}, 0}, {{4, 0, 1, 5}, 1}}, {{{6, 7, 8, 9}, 2}}};
+  mesh.yarns = {{"master", YarnFamily::warp}, {"slave", YarnFamily::weft}};
+  mesh.cell_x_mm = mesh.cell_y_mm = 10;
+  ContactSettings cs;
+  cs.penalty_N_mm3 = 1e4;
+  cs.ramp_mm = 0.1;
+  cs.friction = 0;
+  cs.periodic = false;
+  cs.two_pass = false;
+  cs.search_margin_mm = 0.3;
+  const int n = static_cast<int>(mesh.nodes.size());
+  const DriverH H = DriverH::Zero();
+  auto state = [&](double x) {  // slave corners at x - h .. x, 0.05 mm above the floor
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * n);
+    for (int k = 0; k < 4; ++k) u.segment<3>(3 * (6 + k)) = Eigen::Vector3d(x - h, 0.1, 0.05);
+    return u;
+  };
+  auto fresh_force = [&](const Eigen::VectorXd& u) {
+    YarnContact c(mesh, cs);
+    c.update(u, H);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
+    std::vector<Eigen::Triplet<double>> K;
+    c.evaluate(u, H, u, H, false, f, K);
+    return f;
+  };
+  YarnContact contact(mesh, cs);
+  std::vector<Eigen::Triplet<double>> K;
+  Eigen::VectorXd u_old = state(-0.5), f;
+  contact.update(u_old, H);
+  double worst = 0, scale = 0;
+  const int steps = 1000;
+  for (int i = 1; i <= steps; ++i) {
+    const Eigen::VectorXd u = state(-0.5 + 0.49 * i / steps);
+    f = Eigen::VectorXd::Zero(3 * n + 6);
+    contact.update(u, H);
+    contact.evaluate(u_old, H, u, H, false, f, K);
+    contact.commit();
+    const Eigen::VectorXd g = fresh_force(u);
+    worst = std::max(worst, (f - g).cwiseAbs().maxCoeff());
+    scale = std::max(scale, g.cwiseAbs().maxCoeff());
+    u_old = u;
+  }
+  // At the end the slave's right corners are 0.01 mm from the wall, the left ones 0.03 mm: all
+  // nearer to it than to the floor (0.05 mm): forces along -x, p(g) of the ramp law.
+  const double ka = cs.penalty_N_mm3 * h * h / 4, d = cs.ramp_mm;
+  double expected = 0;
+  for (double g : {0.03, 0.03, 0.01, 0.01}) expected += ka * (d - g) * (d - g) / (2 * d);
+  Eigen::Vector3d F = Eigen::Vector3d::Zero();  // on the slave: minus its internal force
+  for (int k = 0; k < 4; ++k) F -= f.segment<3>(3 * (6 + k));
+  std::printf("  force on the slave at the end (%.4e, %.4e, %.4e) N, expected (%.4e, 0, 0); "
+              "worst difference from a fresh contact %.3e of %.3e N\n",
+              F.x(), F.y(), F.z(), -expected, worst, scale);
+  EXPECT_NEAR(F.x(), -expected, 1e-9 * expected);
+  EXPECT_NEAR(F.z(), 0.0, 1e-9 * expected);
+  EXPECT_LT(worst, 1e-9 * scale);
+}
