@@ -486,10 +486,10 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     // comes nearer than the body's hit changes nothing.
     if (b < nb && bodies[b].projected && bodies[b].hit.candidate >= 0 && ndn > 0) {
       const Eigen::Vector3d d = p - G.centre;
-      const double gn = std::max(std::abs(nd.dot(d)) - 1.0404 * G.warp, 0.0);
-      const double gi = std::max(
-          std::sqrt(std::max(d.squaredNorm() - nd.dot(d) * nd.dot(d), 0.0)) - 1.0404 * std::sqrt(G.r2),
-          0.0);
+      const double normal = nd.dot(d);
+      const double in_plane = std::sqrt(std::max(d.squaredNorm() - normal * normal, 0.0));
+      const double gn = std::max(std::abs(normal) - 1.0404 * G.warp, 0.0);
+      const double gi = std::max(in_plane - 1.0404 * std::sqrt(G.r2), 0.0);
       const double near = bodies[b].hit.gap;
       if (gn * gn + gi * gi > near * near) return;
     }
