@@ -4,9 +4,11 @@
 // against stored energy + frictional dissipation, and the projection on a master face.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "meso/contact/yarn_contact.hpp"
 #include "meso/mesh/structured_block.hpp"
@@ -360,28 +362,55 @@ TEST(ContactUnderAValley, EnergyIsContinuousAndForcesConservative) {
   expect_continuous_and_conservative(carry_round_ridge(true, 0.03, 0.01));
 }
 
+namespace {
+/// Two master faces (yarn 0, six nodes given) and a slave quad of side h (yarn 1, nodes 6-9 at
+/// the origin), frictionless node-to-surface contact of the slave against the master only.
+struct TwoFacesAndASlave {
+  HexMesh mesh;
+  ContactSettings cs;
+  static constexpr double h = 0.02;
+  TwoFacesAndASlave(std::vector<Eigen::Vector3d> master, std::array<int, 4> a,
+                    std::array<int, 4> b, double ramp) {
+    mesh.nodes = std::move(master);
+    const Eigen::Vector3d corner[4] = {
+        {0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
+    for (const auto& c : corner) mesh.nodes.push_back(c);
+    mesh.yarn_surface = {{{a, 0}, {b, 1}}, {{{6, 7, 8, 9}, 2}}};
+    mesh.yarns = {{"master", YarnFamily::warp}, {"slave", YarnFamily::weft}};
+    mesh.cell_x_mm = mesh.cell_y_mm = 10;
+    cs.penalty_N_mm3 = 1e4;
+    cs.ramp_mm = ramp;
+    cs.friction = 0;
+    cs.periodic = false;
+    cs.two_pass = false;
+    cs.search_margin_mm = 0.3;
+  }
+  int nodes() const { return static_cast<int>(mesh.nodes.size()); }
+  /// The force of a contact built afresh at u (every slave examined, no history).
+  Eigen::VectorXd fresh_force(const Eigen::VectorXd& u) const {
+    const DriverH H = DriverH::Zero();
+    YarnContact c(mesh, cs);
+    c.update(u, H);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * nodes() + 6);
+    std::vector<Eigen::Triplet<double>> K;
+    c.evaluate(u, H, u, H, false, f, K);
+    return f;
+  }
+};
+}  // namespace
+
 /// Distant slaves are skipped until the nodes have moved enough to bring them into the force
 /// window (class comment of YarnContact): the contact that skips them gives, step after step,
 /// the forces of a contact built afresh at each state (which examines every slave), as the slave
 /// comes from 0.2 mm to a penetration, then the master comes to it, with a Newton-like trial far
 /// from the converged state in between. Friction off: the forces depend on the state only.
 TEST(ContactSkipsDistantSlaves, ForcesEqualThoseOfAFullExamination) {
-  HexMesh mesh;
-  mesh.nodes = {{-1, -1, 0.3}, {0, -1, 0}, {0, 1, 0}, {-1, 1, 0.3}, {-1, -1, -0.3}, {-1, 1, -0.3}};
-  const double h = 0.02;
-  const Eigen::Vector3d corner[4] = {{0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
-  for (int k = 0; k < 4; ++k) mesh.nodes.push_back(corner[k]);
-  mesh.yarn_surface = {{{{0, 1, 2, 3}, 0}, {{1, 4, 5, 2}, 1}}, {{{6, 7, 8, 9}, 2}}};
-  mesh.yarns = {{"master", YarnFamily::warp}, {"slave", YarnFamily::weft}};
-  mesh.cell_x_mm = mesh.cell_y_mm = 10;
-  ContactSettings cs;
-  cs.penalty_N_mm3 = 1e4;
-  cs.ramp_mm = 0.01;
-  cs.friction = 0;
-  cs.periodic = false;
-  cs.two_pass = false;
-  cs.search_margin_mm = 0.3;
-  const int n = static_cast<int>(mesh.nodes.size());
+  const TwoFacesAndASlave setup(
+      {{-1, -1, 0.3}, {0, -1, 0}, {0, 1, 0}, {-1, 1, 0.3}, {-1, -1, -0.3}, {-1, 1, -0.3}},
+      {0, 1, 2, 3}, {1, 4, 5, 2}, 0.01);
+  const HexMesh& mesh = setup.mesh;
+  const ContactSettings& cs = setup.cs;
+  const int n = setup.nodes();
   const DriverH H = DriverH::Zero();
   const Eigen::Vector3d normal = Eigen::Vector3d(0.3, 0, 1).normalized();  // of face A
   const Eigen::Vector3d foot(-0.5, 0.1, 0.15);                              // on face A
@@ -392,14 +421,7 @@ TEST(ContactSkipsDistantSlaves, ForcesEqualThoseOfAFullExamination) {
     for (int k = 0; k < 6; ++k) u.segment<3>(3 * k) = master_shift * normal;
     return u;
   };
-  auto fresh_force = [&](const Eigen::VectorXd& u) {
-    YarnContact c(mesh, cs);
-    c.update(u, H);
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
-    std::vector<Eigen::Triplet<double>> K;
-    c.evaluate(u, H, u, H, false, f, K);
-    return f;
-  };
+  auto fresh_force = [&](const Eigen::VectorXd& u) { return setup.fresh_force(u); };
   YarnContact contact(mesh, cs);
   std::vector<Eigen::Triplet<double>> K;
   Eigen::VectorXd u_old = state(0.2, 0);
@@ -444,37 +466,21 @@ TEST(ContactSkipsDistantSlaves, ForcesEqualThoseOfAFullExamination) {
 /// wall the wall is nearer than the floor that still projects the node, and the contact must
 /// turn to it, as a contact built afresh (which examines the wall first) finds at every step.
 TEST(ContactNearerFace, TheWallTakesOverFromTheFloorThatWasTheLastContact) {
-  HexMesh mesh;
-  mesh.nodes = {{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}, {-1, -1, 0}, {-1, 1, 0}};
-  const double h = 0.02;
-  const Eigen::Vector3d corner[4] = {{0, -h / 2, 0}, {0, h / 2, 0}, {h, h / 2, 0}, {h, -h / 2, 0}};
-  for (int k = 0; k < 4; ++k) mesh.nodes.push_back(corner[k]);
   // wall (normal -x) first, floor (normal +z) second: a fresh contact examines the wall first
-  mesh.yarn_surface = {{{{0, 3, 2, 1}, 0}, {{4, 0, 1, 5}, 1}}, {{{6, 7, 8, 9}, 2}}};
-  mesh.yarns = {{"master", YarnFamily::warp}, {"slave", YarnFamily::weft}};
-  mesh.cell_x_mm = mesh.cell_y_mm = 10;
-  ContactSettings cs;
-  cs.penalty_N_mm3 = 1e4;
-  cs.ramp_mm = 0.1;
-  cs.friction = 0;
-  cs.periodic = false;
-  cs.two_pass = false;
-  cs.search_margin_mm = 0.3;
-  const int n = static_cast<int>(mesh.nodes.size());
+  const TwoFacesAndASlave setup(
+      {{0, -1, 0}, {0, 1, 0}, {0, 1, 1}, {0, -1, 1}, {-1, -1, 0}, {-1, 1, 0}}, {0, 3, 2, 1},
+      {4, 0, 1, 5}, 0.1);
+  const HexMesh& mesh = setup.mesh;
+  const ContactSettings& cs = setup.cs;
+  const double h = TwoFacesAndASlave::h;
+  const int n = setup.nodes();
   const DriverH H = DriverH::Zero();
   auto state = [&](double x) {  // slave corners at x - h .. x, 0.05 mm above the floor
     Eigen::VectorXd u = Eigen::VectorXd::Zero(3 * n);
     for (int k = 0; k < 4; ++k) u.segment<3>(3 * (6 + k)) = Eigen::Vector3d(x - h, 0.1, 0.05);
     return u;
   };
-  auto fresh_force = [&](const Eigen::VectorXd& u) {
-    YarnContact c(mesh, cs);
-    c.update(u, H);
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
-    std::vector<Eigen::Triplet<double>> K;
-    c.evaluate(u, H, u, H, false, f, K);
-    return f;
-  };
+  auto fresh_force = [&](const Eigen::VectorXd& u) { return setup.fresh_force(u); };
   YarnContact contact(mesh, cs);
   std::vector<Eigen::Triplet<double>> K;
   Eigen::VectorXd u_old = state(-0.5), f;
