@@ -45,4 +45,13 @@ class WorkSharing {
   bool stop_ = false;
 };
 
+/// body(0) .. body(n - 1) through sharing->parallel_for, or in order on the calling thread
+/// without one.
+inline void run_parts(const WorkSharing* sharing, int n, const std::function<void(int)>& body) {
+  if (sharing)
+    sharing->parallel_for(n, body);
+  else
+    for (int c = 0; c < n; ++c) body(c);
+}
+
 }  // namespace wovenform::common

@@ -583,18 +583,17 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
   // The slaves in kParts fixed parts, on the lent threads (none with a tangent). Each part
   // lists its forces; they are added in the slaves' order, as on one thread.
   const int n = static_cast<int>(slaves_.size());
+  const Step step{Lx_ * (Eigen::Vector3d::UnitX() + H1.col(0)),
+                  Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1)), (H1 - H0).norm()};
   auto part = [&](int c) {
     Part& P = parts_[c];
     P.forces.clear();
     P.energy = 0;
     P.skipped = P.examined = 0;
     for (int s = c * n / kParts; s < (c + 1) * n / kParts; ++s)
-      P.energy += examine(s, u0, H0, u1, H1, tangent ? &K : nullptr, P);
+      P.energy += examine(s, u0, H0, u1, H1, step, tangent ? &K : nullptr, P);
   };
-  if (sharing && !tangent)
-    sharing->parallel_for(kParts, part);
-  else
-    for (int c = 0; c < kParts; ++c) part(c);
+  common::run_parts(tangent ? nullptr : sharing, kParts, part);
   double energy = 0;
   for (const Part& P : parts_) {
     for (const SlaveForce& sf : P.forces) {
@@ -612,12 +611,11 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
 }
 
 double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
-                            const Eigen::VectorXd& u1, const DriverH& H1,
+                            const Eigen::VectorXd& u1, const DriverH& H1, const Step& step,
                             std::vector<Eigen::Triplet<double>>* K, Part& part) {
   const double mu = settings_.friction, delta = settings_.ramp_mm;
-  const Eigen::Vector3d cx1 = Lx_ * (Eigen::Vector3d::UnitX() + H1.col(0));
-  const Eigen::Vector3d cy1 = Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1));
-  const double dH = (H1 - H0).norm();
+  const Eigen::Vector3d &cx1 = step.cx, &cy1 = step.cy;
+  const double dH = step.dH;
   using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 21>;
   PointState& st = trial_[s];
   const PointState& old = state_[s];

@@ -173,10 +173,16 @@ class YarnContact : public ExtraForm {
     long skipped = 0, examined = 0;
   };
   std::array<Part, kParts> parts_;
+  /// What every slave of an evaluation shares: the image shift vectors at H1 [mm], |H1 - H0|.
+  struct Step {
+    Eigen::Vector3d cx, cy;
+    double dH;
+  };
   /// Slave s in evaluate() (after fluctuation_change and face_geometry): its trial state, sleep,
   /// force (into the part) and, if K, its tangent; returns its energy [mJ].
   double examine(int s, const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,
-                 const DriverH& H1, std::vector<Eigen::Triplet<double>>* K, Part& part);
+                 const DriverH& H1, const Step& step, std::vector<Eigen::Triplet<double>>* K,
+                 Part& part);
   /// Change of each node's fluctuation u - H X between two states, into node_move_, and its
   /// largest value on each face, into face_move_ [mm].
   void fluctuation_change(const Eigen::VectorXd& u0, const DriverH& H0, const Eigen::VectorXd& u1,

@@ -187,10 +187,7 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
       }
     }
   };
-  if (sharing)
-    sharing->parallel_for(kChunks, chunk);
-  else
-    for (int c = 0; c < kChunks; ++c) chunk(c);
+  common::run_parts(sharing, kChunks, chunk);
   trial_hg_ = 0;
   for (int c = 0; c < kChunks; ++c) {
     fint += fint_part_[c];
@@ -295,10 +292,7 @@ Eigen::VectorXd MesoModel::element_row_bound() const {
           rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();
     }
   };
-  if (sharing_)
-    sharing_->parallel_for(kChunks, chunk);
-  else
-    for (int c = 0; c < kChunks; ++c) chunk(c);
+  common::run_parts(sharing_, kChunks, chunk);
   Eigen::VectorXd rows = part[0];
   for (int c = 1; c < kChunks; ++c) rows += part[c];
   return rows;
