@@ -386,6 +386,17 @@ struct TwoFacesAndASlave {
     cs.search_margin_mm = 0.3;
   }
   int nodes() const { return static_cast<int>(mesh.nodes.size()); }
+  /// One accepted step of `contact` from u_old to u (search, evaluation, commit): its force.
+  Eigen::VectorXd step(YarnContact& contact, const Eigen::VectorXd& u_old,
+                       const Eigen::VectorXd& u) const {
+    const DriverH H = DriverH::Zero();
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * nodes() + 6);
+    std::vector<Eigen::Triplet<double>> K;
+    contact.update(u, H);
+    contact.evaluate(u_old, H, u, H, false, f, K);
+    contact.commit();
+    return f;
+  }
   /// The force of a contact built afresh at u (every slave examined, no history).
   Eigen::VectorXd fresh_force(const Eigen::VectorXd& u) const {
     const DriverH H = DriverH::Zero();
@@ -439,10 +450,7 @@ TEST(ContactSkipsDistantSlaves, ForcesEqualThoseOfAFullExamination) {
       contact.evaluate(u_old, H, far, H, false, f, K);
       worst = std::max(worst, (f - fresh_force(far)).cwiseAbs().maxCoeff());
     }
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * n + 6);
-    contact.update(u, H);
-    contact.evaluate(u_old, H, u, H, false, f, K);
-    contact.commit();
+    const Eigen::VectorXd f = setup.step(contact, u_old, u);
     const Eigen::VectorXd g = fresh_force(u);
     worst = std::max(worst, (f - g).cwiseAbs().maxCoeff());
     scale = std::max(scale, g.cwiseAbs().maxCoeff());
@@ -482,17 +490,13 @@ TEST(ContactNearerFace, TheWallTakesOverFromTheFloorThatWasTheLastContact) {
   };
   auto fresh_force = [&](const Eigen::VectorXd& u) { return setup.fresh_force(u); };
   YarnContact contact(mesh, cs);
-  std::vector<Eigen::Triplet<double>> K;
   Eigen::VectorXd u_old = state(-0.5), f;
   contact.update(u_old, H);
   double worst = 0, scale = 0;
   const int steps = 1000;
   for (int i = 1; i <= steps; ++i) {
     const Eigen::VectorXd u = state(-0.5 + 0.49 * i / steps);
-    f = Eigen::VectorXd::Zero(3 * n + 6);
-    contact.update(u, H);
-    contact.evaluate(u_old, H, u, H, false, f, K);
-    contact.commit();
+    f = setup.step(contact, u_old, u);
     const Eigen::VectorXd g = fresh_force(u);
     worst = std::max(worst, (f - g).cwiseAbs().maxCoeff());
     scale = std::max(scale, g.cwiseAbs().maxCoeff());
