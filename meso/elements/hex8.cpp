@@ -221,6 +221,7 @@ Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
   ref.E0.col(1) = e2;
   ref.E0.col(2) = e1.cross(e2);
   const Nodes8 g = volume_gradient<double>(X);
+  ref.dNdX.resize(8);
   ref.volume = X.cwiseProduct(g).sum() / 3.0;
   for (int p = 0; p < 8; ++p) {
     const Eigen::Matrix3d J = X * gauss().dNdxi[p].transpose();

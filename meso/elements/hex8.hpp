@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <vector>
 
 #include "meso/materials/yarn_fibre_frame.hpp"
 
@@ -30,7 +31,9 @@ struct Hex8Settings {
   double hourglass_modulus = -1.0;
 };
 
-/// Reference data of one element, computed once.
+/// Reference data of one element, computed once. The explicit step reads every element's
+/// reference once per step: what the one-point element does not need (the Gauss points' shape
+/// gradients, 1.5 kB) lies apart on the heap, so that the streamed part stays about 0.7 kB.
 struct Hex8Reference {
   Nodes8 X;                                ///< reference coordinates [mm]
   Eigen::Matrix3d E0;                      ///< initial material axes e_i^0 (columns)
@@ -38,7 +41,7 @@ struct Hex8Reference {
   Nodes8 B0;                               ///< uniform gradient dV/dX / V0 [1/mm]
   Eigen::Matrix<double, 8, 4> gamma;       ///< hourglass vectors (orthogonal to linear fields)
   double hourglass_stiffness = 0;          ///< k [N/mm] per unit E_hg [MPa]
-  std::array<Nodes8, 8> dNdX;              ///< shape gradients at the 2x2x2 Gauss points [1/mm]
+  std::vector<Nodes8> dNdX;                ///< shape gradients at the 2x2x2 Gauss points [1/mm]
 };
 
 /// Throws InputError if the element is inverted or degenerate.

@@ -60,10 +60,10 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
   u_ = Eigen::VectorXd::Zero(3 * dofs_.num_nodes());
   f_ext_ = Eigen::VectorXd::Zero(dofs_.num_reduced());
   reactions_ = f_ext_;
-  state_.assign(ne, {});
+  points_ = hex8_points(settings_.integration);
+  state_.assign(static_cast<size_t>(ne) * points_, {});
   trial_ = state_;
-  sigma_.assign(ne, {});
-  for (auto& s : sigma_) s.fill(Eigen::Matrix3d::Zero());
+  sigma_.assign(static_cast<size_t>(ne) * points_, Eigen::Matrix3d::Zero());
   trial_sigma_ = sigma_;
   trial_work_.assign(ne, 0.0);
   trial_hg_e_.assign(ne, 0.0);
@@ -140,7 +140,7 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
     if (dq_p) a.K_ap_dq = Eigen::VectorXd::Zero(num_active_);
   }
   double* vals = tangent ? a.K.valuePtr() : nullptr;
-  const int points = hex8_points(settings_.integration);
+  const int points = points_;
   // The elements in kChunks fixed parts, each into its own force buffer, summed in order: the
   // same forces on any number of threads. A tangent is assembled on one thread.
   std::array<double, kChunks> hg{};
@@ -158,9 +158,10 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
       }
       const YarnParams& mat =
           materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-      hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, state_[e].data(), tangent, res);
-      std::copy_n(res.state.begin(), points, trial_[e].begin());  // the element's points only
-      std::copy_n(res.sigma.begin(), points, trial_sigma_[e].begin());
+      const size_t at = static_cast<size_t>(e) * points;
+      hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, &state_[at], tangent, res);
+      std::copy_n(res.state.begin(), points, trial_.begin() + at);  // the element's points only
+      std::copy_n(res.sigma.begin(), points, trial_sigma_.begin() + at);
       trial_work_[e] = res.work_increment;
       trial_hg_e_[e] = res.hourglass_energy;
       hg[c] += res.hourglass_energy;
@@ -286,7 +287,8 @@ Eigen::VectorXd MesoModel::element_row_bound() const {
       for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
       const YarnParams& mat =
           materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-      hex8_evaluate(refs_[e], settings_, mat, ue, ue, state_[e].data(), true, res);
+      hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points_],
+                    true, res);
       for (int a = 0; a < 8; ++a)
         for (int i = 0; i < 3; ++i)
           rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();

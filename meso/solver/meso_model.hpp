@@ -70,9 +70,9 @@ class MesoModel {
   /// Residual over all reduced dofs at the converged state: reactions at prescribed dofs [N].
   const Eigen::VectorXd& reactions() const { return reactions_; }
 
-  /// Per element and point: Cauchy stress [MPa] and history at the converged state.
-  const std::vector<std::array<Eigen::Matrix3d, 8>>& stress() const { return sigma_; }
-  const std::vector<std::array<YarnPointState, 8>>& history() const { return state_; }
+  /// Cauchy stress [MPa] at the converged state, per element and point: entry
+  /// e * hex8_points(settings().integration) + p.
+  const std::vector<Eigen::Matrix3d>& stresses() const { return sigma_; }
   double internal_energy() const { return internal_energy_; }  ///< [mJ], incl. hourglass
   double hourglass_energy() const { return hourglass_energy_; }  ///< [mJ]
   /// Element volumes at the converged state are not tracked; reference volumes [mm^3].
@@ -122,8 +122,10 @@ class MesoModel {
   Eigen::VectorXd u_;                          // T q_, kept with q_
   Eigen::VectorXd u1_, fint_, fg_;             // evaluate()'s buffers
   std::vector<Eigen::Triplet<double>> kg_;
-  std::vector<std::array<YarnPointState, 8>> state_, trial_;
-  std::vector<std::array<Eigen::Matrix3d, 8>> sigma_, trial_sigma_;
+  // Per element and point, the element's points consecutive (the explicit step streams them).
+  int points_ = 1;
+  std::vector<YarnPointState> state_, trial_;
+  std::vector<Eigen::Matrix3d> sigma_, trial_sigma_;
   std::vector<double> trial_work_, trial_hg_e_;
   double internal_energy_ = 0, hourglass_energy_ = 0, trial_hg_ = 0, work_elastic_ = 0;
   std::vector<std::shared_ptr<ExtraForm>> forms_;

@@ -162,8 +162,8 @@ TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
   const auto& rep = contact->report();
   std::printf("  sigma exact %.6f MPa, reaction %.6f N, contact normal force %.6f N, element "
               "sigma_zz %.6f / %.6f MPa, penetration %.6e mm (exact %.6e)\n",
-              sigma, -Rz, rep.normal_force_N, model.stress()[0][0](2, 2),
-              model.stress().back()[0](2, 2), rep.max_penetration_mm, sigma / eps_n - 0.5 * ramp);
+              sigma, -Rz, rep.normal_force_N, model.stresses()[0](2, 2),
+              model.stresses().back()(2, 2), rep.max_penetration_mm, sigma / eps_n - 0.5 * ramp);
   EXPECT_NEAR(rep.normal_force_N, -Rz, 1e-4 * sigma);  // equilibrium (tilted normals: 1e-5)
   EXPECT_EQ(rep.active, n_top);
   if (!matching) {
@@ -171,7 +171,7 @@ TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
     return;
   }
   EXPECT_NEAR(-Rz, sigma, 1e-4 * sigma);
-  for (const auto& s : model.stress()) EXPECT_NEAR(s[0](2, 2), -sigma, 1e-4 * sigma);
+  for (const Eigen::Matrix3d& s : model.stresses()) EXPECT_NEAR(s(2, 2), -sigma, 1e-4 * sigma);
   EXPECT_NEAR(rep.max_penetration_mm, sigma / eps_n - 0.5 * ramp, 1e-4 * sigma / eps_n);
 }
 

@@ -64,7 +64,7 @@ TEST_P(UniaxialStretch, FibreStressIsE1TimesLogStrain) {
   opt.solver = solver;
   std::printf("[uniaxial %s/%s]\n", to_string(integration).c_str(), to_string(solver).c_str());
   const auto reps = solve_newton(model, path, opt, print);
-  const Eigen::Matrix3d& s = model.stress()[0][0];
+  const Eigen::Matrix3d& s = model.stresses()[0];
   const double expected = 1.1e5 * std::log(1.1);
   std::printf("  sigma11 = %.6f MPa, E1 ln(1.1) = %.6f MPa (E1 * 0.1 = %.1f), sigma22 = %.2e\n",
               s(0, 0), expected, 1.1e4, s(1, 1));
@@ -128,9 +128,8 @@ TEST_P(PatchTest, DistortedHexahedraReproduceHomogeneousDeformation) {
   double err = 0;
   for (int n : interior) err = std::max(err, (u.segment<3>(3 * n) - H * mesh.nodes[n]).norm());
   double spread = 0;
-  const Eigen::Matrix3d s0 = model.stress()[0][0];
-  for (const auto& e : model.stress())
-    for (int p = 0; p < hex8_points(GetParam()); ++p) spread = std::max(spread, (e[p] - s0).norm());
+  const Eigen::Matrix3d s0 = model.stresses()[0];
+  for (const Eigen::Matrix3d& s : model.stresses()) spread = std::max(spread, (s - s0).norm());
   std::printf("[patch %s] max interior node error %.2e mm, stress spread %.2e MPa of %.3e MPa\n",
               to_string(GetParam()).c_str(), err, spread, s0.norm());
   EXPECT_LT(err, 1e-9);

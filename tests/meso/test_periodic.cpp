@@ -55,10 +55,9 @@ TEST_P(PeriodicBlock, HomogeneousBlockGivesHomogeneousStress) {
   opt.tol_residual = 1e-12;
   opt.solver = LinearSolverKind::umfpack;
   solve_newton(model, macro_path([&](double l) { return MacroH(l * H); }), opt);
-  const Eigen::Matrix3d s0 = model.stress()[0][0];
+  const Eigen::Matrix3d s0 = model.stresses()[0];
   double spread = 0;
-  for (const auto& e : model.stress())
-    for (int p = 0; p < hex8_points(GetParam()); ++p) spread = std::max(spread, (e[p] - s0).norm());
+  for (const Eigen::Matrix3d& s : model.stresses()) spread = std::max(spread, (s - s0).norm());
   // Free top and bottom faces: sigma . e3 = 0 in the (homogeneous) current configuration.
   const double free_face = s0.col(2).norm();
   // Reactions are the power conjugates of H: R = V0 P (first Piola-Kirchhoff), in-plane columns.
