@@ -318,7 +318,7 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   candidates_ = std::move(cand);
   first_ = std::move(first);
   foot_ = std::move(foot);
-  groups_stale_ = true;
+  groups_stale_ = row_bound_stale_ = true;
   report_.candidates = static_cast<int>(candidates_.size());
   if (offset_.empty()) {  // first search: the reference state
     offset_.assign(slaves_.size(), 0.0);
@@ -723,17 +723,23 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
 void YarnContact::add_row_bound(Eigen::VectorXd& rows) const {
   // |dF/dr| <= (1 + k_t / k_n) sqrt(3) k_n per component row; r = x_s - sum N_a x_a with
   // sum N_a = 1 gives at most 2 |dF/dr| on the slave row and on each master row.
-  const double c = 2 * std::sqrt(3.0) * (1 + settings_.tangential_ratio);
-  std::vector<int> seen;
-  for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
-    const double k = c * settings_.penalty_N_mm3 * slaves_[s].area;
-    seen.assign(1, slaves_[s].node);
-    for (int q = first_[s]; q < first_[s + 1]; ++q)
-      for (int n : faces_[candidates_[q].face].nodes) seen.push_back(n);
-    std::sort(seen.begin(), seen.end());
-    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-    for (int n : seen) rows.segment<3>(3 * n).array() += k;
+  // The sums depend on the candidates only: kept until the next search changes them.
+  if (row_bound_stale_ || row_bound_.size() != rows.size()) {
+    row_bound_.setZero(rows.size());
+    const double c = 2 * std::sqrt(3.0) * (1 + settings_.tangential_ratio);
+    std::vector<int> seen;
+    for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
+      const double k = c * settings_.penalty_N_mm3 * slaves_[s].area;
+      seen.assign(1, slaves_[s].node);
+      for (int q = first_[s]; q < first_[s + 1]; ++q)
+        for (int n : faces_[candidates_[q].face].nodes) seen.push_back(n);
+      std::sort(seen.begin(), seen.end());
+      seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+      for (int n : seen) row_bound_.segment<3>(3 * n).array() += k;
+    }
+    row_bound_stale_ = false;
   }
+  rows += row_bound_;
 }
 
 void YarnContact::commit() {

@@ -211,6 +211,8 @@ class YarnContact : public ExtraForm {
   std::vector<int> first_;                         ///< candidates of slave s: [first_[s], first_[s+1])
   mutable std::vector<std::vector<int>> groups_;   ///< couplings(), built when asked for
   mutable bool groups_stale_ = true;
+  mutable Eigen::VectorXd row_bound_;              ///< add_row_bound's sums, built when asked for
+  mutable bool row_bound_stale_ = true;            ///< the candidates changed since
   /// A distant slave: skipped while moved + its relative motion in the trial < budget [mm];
   /// moved sums the motions of the commits since the examination (and of the examined trial).
   struct Sleep {
