@@ -30,23 +30,40 @@ target_compile_options(wovenform_warnings INTERFACE -Wall -Wextra -Wpedantic -Ws
                        -Wno-unused-parameter -Wno-psabi)
 
 # The explicit solver computes four elements per vector register (macro/elements/lanes.hpp): its
-# library and the benchmarks are built for the CPU of the machine that builds them (make demo and
-# make test always build where they run). Off: portable x86-64 code, the same results to round-off
-# and slower elements (the ratio is in the README's performance section).
-option(WOVENFORM_NATIVE "Compile the macro solver and the benchmarks with -march=native" ON)
+# library, the meso library and the benchmarks are built for the CPU of the machine that builds
+# them (make demo and make test always build where they run). Off: portable x86-64 code, the
+# same results to round-off and slower elements (the ratio is in the README's performance section).
+option(WOVENFORM_NATIVE "Compile the macro and meso solvers and the benchmarks with -march=native"
+       ON)
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native WOVENFORM_HAS_MARCH_NATIVE)
 add_library(wovenform_native INTERFACE)
 if(WOVENFORM_NATIVE AND WOVENFORM_HAS_MARCH_NATIVE)
   target_compile_options(wovenform_native INTERFACE -march=native)
 endif()
+# The meso library likewise (a 6 600-step twill shear on 2 threads: 78.4 s against 86.2 s portable)
+# but without AVX-512: it gains nothing there (59.9 s without, 60.3 s with) and GCC 12 warns
+# falsely in its intrinsics through Eigen's reductions (-Wmaybe-uninitialized in avx512fintrin.h).
+check_cxx_compiler_flag(-mno-avx512f WOVENFORM_HAS_NO_AVX512)
+add_library(wovenform_native_meso INTERFACE)
+target_link_libraries(wovenform_native_meso INTERFACE wovenform_native)
+if(WOVENFORM_NATIVE AND WOVENFORM_HAS_MARCH_NATIVE AND WOVENFORM_HAS_NO_AVX512)
+  target_compile_options(wovenform_native_meso INTERFACE -mno-avx512f)
+endif()
 
 # The source tree root is the include root: #include "common/table1d.hpp".
 add_library(wovenform_includes INTERFACE)
 target_include_directories(wovenform_includes INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# One Eigen ABI for code built with and without AVX (the meso library and the tests that use its
+# types): Eigen otherwise aligns fixed-size members and allocates to 32 bytes in the one and 16 in
+# the other, and an object made by one is laid out or freed wrongly by the other (both limits are
+# needed: the static one follows the instruction set). 32 is at least every packet in use (AVX2 in
+# the meso library; the macro solver does not use Eigen), so no reduction's order depends on an
+# address.
 target_compile_definitions(wovenform_includes INTERFACE
   WOVENFORM_VERSION="${PROJECT_VERSION}"
-  WOVENFORM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  WOVENFORM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  EIGEN_MAX_ALIGN_BYTES=32 EIGEN_MAX_STATIC_ALIGN_BYTES=32)
 
 add_subdirectory(common)
 add_subdirectory(meso)

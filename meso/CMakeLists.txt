@@ -1,2 +1,3 @@
 # gmsh only in meso/mesh; CHOLMOD/UMFPACK only in meso/solver.
-wovenform_library(wovenform_meso PUBLIC wovenform_common PRIVATE Gmsh::Gmsh SuiteSparse::CHOLMOD SuiteSparse::UMFPACK)
+wovenform_library(wovenform_meso PUBLIC wovenform_common
+                  PRIVATE wovenform_native_meso Gmsh::Gmsh SuiteSparse::CHOLMOD SuiteSparse::UMFPACK)
