@@ -60,10 +60,10 @@ MesoModel::MesoModel(const HexMesh& mesh, std::vector<YarnParams> materials,
   u_ = Eigen::VectorXd::Zero(3 * dofs_.num_nodes());
   f_ext_ = Eigen::VectorXd::Zero(dofs_.num_reduced());
   reactions_ = f_ext_;
-  points_ = hex8_points(settings_.integration);
-  state_.assign(static_cast<size_t>(ne) * points_, {});
+  const size_t points = static_cast<size_t>(ne) * hex8_points(settings_.integration);
+  state_.assign(points, {});
   trial_ = state_;
-  sigma_.assign(static_cast<size_t>(ne) * points_, Eigen::Matrix3d::Zero());
+  sigma_.assign(points, Eigen::Matrix3d::Zero());
   trial_sigma_ = sigma_;
   trial_work_.assign(ne, 0.0);
   trial_hg_e_.assign(ne, 0.0);
@@ -140,7 +140,7 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
     if (dq_p) a.K_ap_dq = Eigen::VectorXd::Zero(num_active_);
   }
   double* vals = tangent ? a.K.valuePtr() : nullptr;
-  const int points = points_;
+  const int points = hex8_points(settings_.integration);
   // The elements in kChunks fixed parts, each into its own force buffer, summed in order: the
   // same forces on any number of threads. A tangent is assembled on one thread.
   std::array<double, kChunks> hg{};
@@ -276,6 +276,7 @@ void MesoModel::update_forms() {
 Eigen::VectorXd MesoModel::element_row_bound() const {
   const Eigen::VectorXd& u = displacements();
   const int ne = static_cast<int>(mesh_.hexes.size());
+  const int points = hex8_points(settings_.integration);
   // A tangent of every element (automatic differentiation), in kChunks parts summed in order.
   std::array<Eigen::VectorXd, kChunks> part;
   auto chunk = [&](int c) {
@@ -287,7 +288,7 @@ Eigen::VectorXd MesoModel::element_row_bound() const {
       for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
       const YarnParams& mat =
           materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-      hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points_],
+      hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points],
                     true, res);
       for (int a = 0; a < 8; ++a)
         for (int i = 0; i < 3; ++i)

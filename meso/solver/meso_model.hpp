@@ -123,7 +123,6 @@ class MesoModel {
   Eigen::VectorXd u1_, fint_, fg_;             // evaluate()'s buffers
   std::vector<Eigen::Triplet<double>> kg_;
   // Per element and point, the element's points consecutive (the explicit step streams them).
-  int points_ = 1;
   std::vector<YarnPointState> state_, trial_;
   std::vector<Eigen::Matrix3d> sigma_, trial_sigma_;
   std::vector<double> trial_work_, trial_hg_e_;
