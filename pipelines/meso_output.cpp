@@ -157,14 +157,21 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
     common::write_tables_csv(out_dir + "/" + name + "_csv", t);
     summary["tables"] = name + ".h5";
     auto T = [&](double e1, double e2) { return t.t11_N(std::log1p(e1), std::log1p(e2)); };
+    // Past the angle the shear reached the table only extrapolates: no couple to report (null).
+    const double reached = t.c_Nmm.x_last();
+    auto C = [&](double deg) -> nlohmann::json {
+      const double g = deg * M_PI / 180;
+      if (g > reached * (1 + 1e-9)) return nullptr;
+      return t.c_Nmm(g);
+    };
     summary["key_results"] = {
         {"T11_N_at_1pct_k0", T(0.01, 0.0)},
         {"T11_N_at_1pct_k1", T(0.01, 0.01)},
         {"T22_N_at_1pct_k1", t.t22_N(std::log1p(0.01), std::log1p(0.01))},
-        {"C_Nmm_at_20deg", t.c_Nmm(20 * M_PI / 180)},
-        {"C_Nmm_at_40deg", t.c_Nmm(40 * M_PI / 180)},
-        {"C_Nmm_at_60deg", t.c_Nmm(60 * M_PI / 180)},
-        {"shear_angle_reached_deg", t.c_Nmm.x_last() * 180 / M_PI},
+        {"C_Nmm_at_20deg", C(20)},
+        {"C_Nmm_at_40deg", C(40)},
+        {"C_Nmm_at_60deg", C(60)},
+        {"shear_angle_reached_deg", reached * 180 / M_PI},
         {"tables_method", t.provenance["method"]},
         {"tension_potential", t.provenance["tension_potential"]}};
   } catch (const std::exception& e) {

@@ -138,6 +138,10 @@ TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
   EXPECT_GT(dynamic, 0);
   EXPECT_EQ((*shear)["dynamic_records"].get<int>(), dynamic);
   EXPECT_NE(s["key_results"]["tables_method"].get<std::string>().find("NOT QUASI-STATIC"), std::string::npos);
+  // the couple at 20 deg was reached; at 40 and 60 deg the table would only extrapolate
+  EXPECT_TRUE(s["key_results"]["C_Nmm_at_20deg"].is_number()) << s["key_results"].dump();
+  EXPECT_TRUE(s["key_results"]["C_Nmm_at_40deg"].is_null()) << s["key_results"].dump();
+  EXPECT_TRUE(s["key_results"]["C_Nmm_at_60deg"].is_null()) << s["key_results"].dump();
   // what the forming solver will make of the tension tables: how far they are from their
   // potential (two rays: 45.5 N rms of 516 N, measured) and its stiffness at rest, or why it is
   // not usable
