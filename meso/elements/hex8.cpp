@@ -60,58 +60,41 @@ M38<double> volume_gradient_gauss(const M38<double>& x) {
   return g;
 }
 
-/// The same in closed form (Flanagan and Belytschko 1981): dV/dx_a is bilinear in the other two
-/// coordinate rows, dV/dx_a = sum_(b<c) k_abc (y_b z_c - y_c z_b), and dV/dy_a, dV/dz_a follow by
-/// the cyclic permutations (x, y, z) -> (y, z, x) -> (z, x, y). The coefficients k_abc are read
-/// once from the Gauss-point definition (unit rows y = e_b, z = e_c); each node has 9 pairs:
-/// 648 multiplications for the 24 components against 1 296 for the 8 Gauss points' Jacobians,
-/// cofactors and products.
-struct VolumeGradientPairs {
-  struct Pair {
-    int b, c;
-    double k;
-  };
-  static constexpr int per_node = 9;
-  std::array<std::array<Pair, per_node>, 8> pairs;  // fixed size: the loops unroll
-  VolumeGradientPairs() {
-    std::array<int, 8> count{};
-    for (int b = 0; b < 8; ++b)
-      for (int c = b + 1; c < 8; ++c) {
-        M38<double> x = M38<double>::Zero();
-        x(1, b) = 1;
-        x(2, c) = 1;
-        const M38<double> g = volume_gradient_gauss(x);
-        for (int a = 0; a < 8; ++a)
-          if (std::abs(g(0, a)) > 1e-12) {
-            if (count[a] == per_node) throw std::logic_error("hex8: more volume-gradient pairs");
-            pairs[a][count[a]++] = {b, c, g(0, a)};
-          }
-      }
-    for (int n : count)
-      if (n != per_node) throw std::logic_error("hex8: fewer volume-gradient pairs");
-  }
-};
-const VolumeGradientPairs& volume_pairs() {
-  static const VolumeGradientPairs table;
-  return table;
-}
-
+/// The same in closed form (Flanagan and Belytschko 1981): 12 dV/dx_a is a sum over 9 pairs of
+/// nodes b < c of +-(x_b x x_c) (the x component y_b z_c - y_c z_b is bilinear in the other two
+/// coordinate rows; y and z follow by the cyclic permutations), here grouped by b: 4-5 cross
+/// products per node, 198 multiplications for the 24 components against 1 296 for the 8 Gauss
+/// points' Jacobians, cofactors and products. The signs were read from the Gauss-point
+/// definition, and check_volume_gradient compares the two once per run.
 template <class T>
 M38<T> volume_gradient(const M38<T>& x) {
-  const auto& P = volume_pairs().pairs;
+  using V = Eigen::Matrix<T, 3, 1>;
+  // a x b inlined (Eigen's cross of expression arguments was left out of line in this file)
+  auto c = [](const V& a, const V& b) __attribute__((always_inline)) -> V {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  const V x0 = x.col(0), x1 = x.col(1), x2 = x.col(2), x3 = x.col(3), x4 = x.col(4),
+          x5 = x.col(5), x6 = x.col(6), x7 = x.col(7);
   M38<T> g;
-  for (int a = 0; a < 8; ++a) {
-    T gx(0.0), gy(0.0), gz(0.0);
-    for (const auto& p : P[a]) {
-      gx += p.k * (x(1, p.b) * x(2, p.c) - x(1, p.c) * x(2, p.b));
-      gy += p.k * (x(2, p.b) * x(0, p.c) - x(2, p.c) * x(0, p.b));
-      gz += p.k * (x(0, p.b) * x(1, p.c) - x(0, p.c) * x(1, p.b));
-    }
-    g(0, a) = gx;
-    g(1, a) = gy;
-    g(2, a) = gz;
-  }
-  return g;
+  g.col(0) = c(x1, x4 + x5 - x2 - x3) - c(x2, x3) - c(x3, x4 + x7) + c(x4, x7 - x5);
+  g.col(1) = c(x0, x2 + x3 - x4 - x5) + c(x2, x5 + x6 - x3) - c(x4, x5) - c(x5, x6);
+  g.col(2) = c(x0, x3 - x1) + c(x1, x3 - x5 - x6) + c(x3, x6 + x7) - c(x5, x6) - c(x6, x7);
+  g.col(3) = c(x0, x4 + x7 - x1 - x2) - c(x1, x2) - c(x2, x6 + x7) + c(x4, x7) - c(x6, x7);
+  g.col(4) = c(x0, x1 + x5 - x3 - x7) + c(x1, x5) - c(x3, x7) + c(x5, x6 + x7) + c(x6, x7);
+  g.col(5) = c(x0, x1 - x4) + c(x1, x2 + x6 - x4) + c(x2, x6) - c(x4, x6 + x7) + c(x6, x7);
+  g.col(6) = c(x1, x2 - x5) + c(x2, x3 + x7 - x5) + c(x3, x7) + c(x4, x5 - x7) - c(x5, x7);
+  g.col(7) = c(x0, x4 - x3) + c(x2, x3 - x6) + c(x3, x4 - x6) + c(x4, x5 + x6) + c(x5, x6);
+  return g / T(12.0);
+}
+
+/// The closed form against the definition on a distorted element (throws std::logic_error).
+void check_volume_gradient() {
+  M38<double> x;
+  for (int a = 0; a < 8; ++a)
+    for (int i = 0; i < 3; ++i)
+      x(i, a) = 0.5 * (1 + node_xi[a][i]) * (1.0 + 0.3 * i) + 0.1 * std::sin(1.0 + 3 * a + i);
+  const double d = (volume_gradient<double>(x) - volume_gradient_gauss(x)).cwiseAbs().maxCoeff();
+  if (!(d < 1e-13)) throw std::logic_error("hex8: closed-form volume gradient off the definition");
 }
 
 /// The kernel, templated on the scalar of u_{n+1}.
@@ -220,6 +203,8 @@ Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
   ref.E0.col(0) = e1;
   ref.E0.col(1) = e2;
   ref.E0.col(2) = e1.cross(e2);
+  static const bool checked = (check_volume_gradient(), true);
+  (void)checked;
   const Nodes8 g = volume_gradient<double>(X);
   ref.dNdX.resize(8);
   ref.volume = X.cwiseProduct(g).sum() / 3.0;
