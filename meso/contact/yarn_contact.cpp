@@ -443,40 +443,41 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     // the circumradius r of the centroid.
     const Eigen::Vector3d& nd = G.normal;
     const double ndn = G.ndn;
+    // The node from the centroid: along the normal and in the plane (used again below).
+    const Eigen::Vector3d dc = p - G.centre;
+    const double d_normal = nd.dot(dc);
+    const double in_plane2 = std::max(dc.squaredNorm() - d_normal * d_normal, 0.0);
     if (!(ndn > 0)) clear = 0;
     if (ndn > 0) {
       const double r2 = G.r2, w = G.warp;
-      const Eigen::Vector3d& ctr = G.centre;
-      const Eigen::Vector3d d = p - ctr;
-      const double g_est = nd.dot(d) + off, slack = 2 * w + 0.05 * std::sqrt(r2);
+      const double g_est = d_normal + off, slack = 2 * w + 0.05 * std::sqrt(r2);
       if (budget && clear > 0) {
         // Clear in front of the plane beyond the ramp (every point of the face, warp included,
         // is farther: no force, and the node is in front of every candidate: no valley), behind
         // it beyond the depth window, or beside it beyond the depth window (a point that far is
         // no penetration and no edge point of a valley that could be one).
-        const double in_plane = std::sqrt(std::max(d.squaredNorm() - nd.dot(d) * nd.dot(d), 0.0));
+        const double in_plane = std::sqrt(in_plane2);
         const double r = std::sqrt(r2);
         const double margin =
             std::max({g_est - slack - settings_.ramp_mm, -(g_est + slack) - depth_window,
                       in_plane - 1.1 * r - slack - side_window});
         // Rate of change per unit relative motion of each node: the normal turns by at most
         // kappa per mm (its diagonals change by twice the motion, the unit vector by twice the
-        // relative change of a x b), d moves by 1, the warp and the radius by 2 each; 10 % for
+        // relative change of a x b), dc moves by 1, the warp and the radius by 2 each; 10 % for
         // the second-order terms, which the cap at 5 % of the shorter diagonal keeps below that.
         const double da = G.da, db = G.db;
         const double kappa = 4 * (da + db) / ndn;
-        const double L = 1.1 * (7.3 + kappa * (2 * d.norm() + 2 * r));
+        const double L = 1.1 * (7.3 + kappa * (2 * dc.norm() + 2 * r));
         clear = margin > 0 ? std::min({clear, margin / L, 0.05 * std::min(da, db)}) : 0.0;
       }
       if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) return;
-      const double inplane2 = d.squaredNorm() - nd.dot(d) * nd.dot(d);
       // beyond the border: an edge point in front within the window, or one behind within
       // the depth window, lies at most sqrt(window^2 - g^2) farther out in the plane
       const double lim = g_est >= 0 ? window : settings_.max_depth_mm;
       const double g_lo = std::max(std::abs(g_est) - slack, 0.0);
       const double reach =
           1.1 * std::sqrt(r2) + std::sqrt(std::max(lim * lim - g_lo * g_lo, 0.0)) + slack;
-      if (inplane2 > reach * reach) return;
+      if (in_plane2 > reach * reach) return;
     }
     const int yarn = faces_[cd.face].yarn;
     int b = 0;
@@ -485,11 +486,8 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     // whose points (within the projection's 2 % tolerance: 1.0404 times the corners' spread)
     // comes nearer than the body's hit changes nothing.
     if (b < nb && bodies[b].projected && bodies[b].hit.candidate >= 0 && ndn > 0) {
-      const Eigen::Vector3d d = p - G.centre;
-      const double normal = nd.dot(d);
-      const double in_plane = std::sqrt(std::max(d.squaredNorm() - normal * normal, 0.0));
-      const double gn = std::max(std::abs(normal) - 1.0404 * G.warp, 0.0);
-      const double gi = std::max(in_plane - 1.0404 * std::sqrt(G.r2), 0.0);
+      const double gn = std::max(std::abs(d_normal) - 1.0404 * G.warp, 0.0);
+      const double gi = std::max(std::sqrt(in_plane2) - 1.0404 * std::sqrt(G.r2), 0.0);
       const double near = bodies[b].hit.gap;
       if (gn * gn + gi * gi > near * near) return;
     }

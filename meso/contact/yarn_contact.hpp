@@ -153,9 +153,9 @@ class YarnContact : public ExtraForm {
     bool on_border = false;  ///< on the face's border edges (normal turns with the slave)
     Eigen::Vector3d edge = Eigen::Vector3d::Zero();  ///< on_border: unit edge, zero at a corner
   };
-  /// The contact of slave s at (u, shift vectors cx, cy), after face_geometry(u): the hit of the most engaged master
-  /// body (rule in the class comment) whose gap with the offset is within the window;
-  /// candidate -1 if none.
+  /// The contact of slave s at (u, shift vectors cx, cy), after face_geometry(u): the hit of the
+  /// most engaged master body (rule in the class comment) whose gap with the offset is within
+  /// the window; candidate -1 if none.
   /// budget (if given): the relative motion of the nodes that leaves the slave without a force
   /// (class comment); 0 when a candidate is within reach of the force window.
   Hit closest(int s, const Eigen::VectorXd& u, const Eigen::Vector3d& cx,

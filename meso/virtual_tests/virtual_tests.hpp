@@ -95,7 +95,8 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
                            const CaseProgress& progress = {},
                            const common::WorkSharing* sharing = nullptr);
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
-                         const CaseProgress& progress = {}, const common::WorkSharing* sharing = nullptr);
+                         const CaseProgress& progress = {},
+                         const common::WorkSharing* sharing = nullptr);
 
 /// All cases (biaxial rays then shear), `threads` at a time (independent models), the shear
 /// first (the longest); a thread that finds no case left lends itself to the cases still
