@@ -12,6 +12,17 @@ void require(bool ok, const char* name, double value, const char* expected) {
 
 void YarnParams::validate() const {
   require(E1 > 0, "E1", E1, "> 0 MPa");
+  if (transverse == TransverseLaw::modes) {
+    require(K_comp > 0, "K_comp", K_comp, "> 0 MPa");
+    require(comp_exponent >= 0, "comp_exponent", comp_exponent, ">= 0");
+    require(G12 > 0, "G12", G12, "> 0 MPa");
+    require(G13 > 0, "G13", G13, "> 0 MPa");
+    require(G23 > 0, "G23", G23, "> 0 MPa");
+    require(E0_crush == 0, "E0_crush", E0_crush, "0 with the modes law (crushing law only)");
+    require(nu12 == 0 && nu13 == 0 && nu23 == 0, "nu", nu12 + nu13 + nu23,
+            "0 with the modes law (no Poisson coupling)");
+    return;
+  }
   require(E_eps > 0, "E_eps", E_eps, "> 0 MPa");
   require(E0_crush >= 0, "E0_crush", E0_crush, ">= 0 MPa");
   require(q >= 1, "q", q, ">= 1 (the crushing law must be differentiable in eps11)");
@@ -25,6 +36,26 @@ void YarnParams::validate() const {
   // Positive definite normal block at the initial moduli.
   const double det = detail::det3<double>(detail::normal_stiffness<double>(*this, E_eps, E_eps));
   require(det > 0, "nu12/nu13/nu23", det, "a positive definite orthotropic stiffness");
+}
+
+double modes_energy(const YarnParams& p, const Eigen::Matrix3d& e) {
+  const double eA = e(1, 1) + e(2, 2), n = p.comp_exponent;
+  const double phi = n > 0 && eA < 0 ? p.K_comp * (eA / n + (std::exp(-n * eA) - 1) / (n * n))
+                                     : 0.5 * p.K_comp * eA * eA;
+  const double d = e(1, 1) - e(2, 2);
+  return 0.5 * p.E1 * e(0, 0) * e(0, 0) + phi + p.G23 * (0.5 * d * d + 2 * e(1, 2) * e(1, 2)) +
+         2 * p.G12 * e(0, 1) * e(0, 1) + 2 * p.G13 * e(0, 2) * e(0, 2);
+}
+
+TransverseLaw transverse_law_from_string(const std::string& name) {
+  if (name == "crushing") return TransverseLaw::crushing;
+  if (name == "modes") return TransverseLaw::modes;
+  throw common::InputError("yarn material", "transverse_law", "\"" + name + "\"",
+                           "\"crushing\" (paper eq. 3.1) or \"modes\"");
+}
+
+std::string to_string(TransverseLaw law) {
+  return law == TransverseLaw::modes ? "modes" : "crushing";
 }
 
 YarnFrame yarn_frame_from_string(const std::string& name) {

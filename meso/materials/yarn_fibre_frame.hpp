@@ -1,7 +1,12 @@
 #pragma once
-/// Hypoelastic orthotropic yarn law in a rotating frame (paper eqs. 3.1-3.8, FORMULATION.md §2).
-/// Stress measure: Cauchy stress sigma [MPa]. Frame options: the fibre rotation Delta (3.3, the
-/// paper's law), the polar rotation R (Green-Naghdi) or the integrated spin Q (Jaumann).
+/// Yarn law in a rotating frame (paper eqs. 3.1-3.8, FORMULATION.md §2). Stress measure: Cauchy
+/// stress sigma [MPa]. Frame options: the fibre rotation Delta (3.3, the paper's law), the polar
+/// rotation R (Green-Naghdi) or the integrated spin Q (Jaumann). Two transverse laws:
+///  crushing: the paper's hypoelastic orthotropic law, transverse moduli from (3.1);
+///  modes: the section's three deformation modes apart (Badel et al. 2008, Charmetant et al.
+///    2011): compaction (area change of the section, stiffening as the fibres pack), distortion
+///    of the section at constant area, longitudinal shear, each with its own modulus; the stress
+///    is a function of the cumulated frame strain (an energy, hence no work in a closed cycle).
 /// The update is templated on the scalar so that element tangents can be taken by forward
 /// automatic differentiation (exact consistent tangent).
 #include <Eigen/Core>
@@ -15,8 +20,11 @@
 namespace wovenform::meso {
 
 enum class YarnFrame { fibre, green_naghdi, jaumann };
+enum class TransverseLaw { crushing, modes };
 YarnFrame yarn_frame_from_string(const std::string& name);  ///< "fibre", "green_naghdi", "jaumann"
 std::string to_string(YarnFrame frame);
+TransverseLaw transverse_law_from_string(const std::string& name);  ///< "crushing", "modes"
+std::string to_string(TransverseLaw law);
 
 /// Material parameters (units MPa). 1 = fibre, 2 = across the yarn width, 3 = thickness.
 struct YarnParams {
@@ -27,6 +35,14 @@ struct YarnParams {
   double r = 2.0;           ///< exponent on the transverse strain in (3.1)
   double nu12 = 0.0, nu13 = 0.0, nu23 = 0.0;  ///< Poisson ratios (nu_ij: strain j per strain i)
   double G12 = 5.0, G13 = 5.0, G23 = 5.0;     ///< shear moduli [MPa]
+  TransverseLaw transverse = TransverseLaw::crushing;
+  /// modes law: compaction modulus K of the section at rest, dp = K d(eps22 + eps33) [MPa], and
+  /// its stiffening exponent n, K = K_comp (Vf / Vf0)^n = K_comp exp(-n eps_A) while the section
+  /// is compacted (eps_A = eps22 + eps33 < 0; Vf the fibre volume fraction at constant fibre
+  /// length). Distortion modulus G23 (at constant area), longitudinal shear G12 = G13; E_eps,
+  /// E0_crush, q, r and the Poisson ratios belong to the crushing law and must be left at rest.
+  double K_comp = 5.0;
+  double comp_exponent = 0.0;
   /// Throws InputError naming the parameter when a value is out of range.
   void validate() const;
 };
@@ -174,7 +190,36 @@ M3<T> normal_stiffness(const YarnParams& p, const T& E2, const T& E3) {
   S(1, 2) = S(2, 1) = -T(p.nu23) / E2;
   return inverse3<T>(S);
 }
+/// modes law: frame stress from the cumulated frame strain e (total form):
+///  s11 = E1 e11; s22, s33 = p(eA) +- G23 (e22 - e33); s23 = 2 G23 e23; s12, s13 = 2 G12 e12, 2 G13 e13
+/// with p(eA) = K eA (eA >= 0 or n = 0), K (1 - exp(-n eA)) / n (eA < 0): the derivative of
+/// modes_energy.
+template <class T>
+M3<T> modes_stress(const YarnParams& p, const M3<T>& e) {
+  using std::exp;
+  const T eA = e(1, 1) + e(2, 2);
+  const bool stiffen = p.comp_exponent > 0 && scalar_value(eA) < 0;
+  T pr;
+  if (stiffen)
+    pr = T(p.K_comp / p.comp_exponent) * (T(1.0) - exp(T(-p.comp_exponent) * eA));
+  else
+    pr = T(p.K_comp) * eA;
+  const T dist = T(p.G23) * (e(1, 1) - e(2, 2));
+  M3<T> s;
+  s(0, 0) = T(p.E1) * e(0, 0);
+  s(1, 1) = pr + dist;
+  s(2, 2) = pr - dist;
+  s(0, 1) = s(1, 0) = T(2.0 * p.G12) * e(0, 1);
+  s(0, 2) = s(2, 0) = T(2.0 * p.G13) * e(0, 2);
+  s(1, 2) = s(2, 1) = T(2.0 * p.G23) * e(1, 2);
+  return s;
+}
 }  // namespace detail
+
+/// modes law: strain energy per unit volume of the frame strain e [MPa = mJ/mm^3] (for tests):
+/// E1 e11^2 / 2 + Phi(eA) + G23 ((e22 - e33)^2 / 2 + 2 e23^2) + 2 G12 e12^2 + 2 G13 e13^2,
+/// Phi(eA) = K eA^2 / 2, or K (eA / n + (exp(-n eA) - 1) / n^2) when compacted with n > 0.
+double modes_energy(const YarnParams& p, const Eigen::Matrix3d& e);
 
 /// One incremental update n -> n+1 (eqs. 3.2-3.8, midpoint strain increment).
 ///  F_n, F_np1: deformation gradients at n and n+1; L: grad_{x_{n+1/2}} (u_{n+1} - u_n);
@@ -209,6 +254,12 @@ YarnUpdate<T> yarn_update(const YarnParams& p, YarnFrame frame, const Eigen::Mat
   const M3<T> D = T(0.5) * (L + L.transpose());
   const M3<T> de = M_h.transpose() * D * M_h;  // [delta eps]_kappa
   out.eps_k = s.eps_k.cast<T>() + de;
+  out.frame = M_1;
+  if (p.transverse == TransverseLaw::modes) {
+    out.sigma_k = modes_stress<T>(p, out.eps_k);
+    out.sigma = M_1 * out.sigma_k * M_1.transpose();
+    return out;
+  }
   const T E2 = crushing_modulus<T>(p, out.eps_k(0, 0), out.eps_k(1, 1));  // (3.1), tau = 2
   const T E3 = crushing_modulus<T>(p, out.eps_k(0, 0), out.eps_k(2, 2));  // (3.1), tau = 3
   const M3<T> Cn = normal_stiffness<T>(p, E2, E3);

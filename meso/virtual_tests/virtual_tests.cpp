@@ -228,6 +228,13 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.material.G12 = s.material.G13 = s.material.G23 = m.at("G_MPa");
   s.material.nu12 = s.material.nu13 = s.material.nu23 = m.at("nu");
   try {
+    s.material.transverse = transverse_law_from_string(m.at("transverse_law"));
+    if (s.material.transverse == TransverseLaw::modes) {  // E_eps, E0, q, r: the crushing law's
+      s.material.E0_crush = 0;
+      s.material.K_comp = m.at("K_comp_MPa");
+      s.material.comp_exponent = m.at("compaction_exponent");
+      s.material.G23 = m.at("G_dist_MPa");
+    }
     s.material.validate();
   } catch (const common::InputError& e) {
     throw common::InputError(file + ": /material: " + e.what());
