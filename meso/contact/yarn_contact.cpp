@@ -79,8 +79,10 @@ Eigen::Vector4d shape(const Eigen::Vector2d& xi) {
 }
 
 /// Normal penalty law with a C1 ramp of width delta: force p(g) >= 0 [N], dp/dg, energy [mJ].
-void normal_law(double k, double delta, double g, double& p, double& dp, double& w) {
-  if (delta <= 0) {
+/// Penetrations d = -g > 0 beyond the ramp: p = k (delta / 2 + d) (ds <= 0), or, stiffening,
+/// p = k (delta / 2 + ds (exp(d / ds) - 1)) (dp/dd = k exp(d / ds), C1 with the ramp at g = 0).
+void normal_law(double k, double delta, double ds, double g, double& p, double& dp, double& w) {
+  if (delta <= 0 && ds <= 0) {
     p = g < 0 ? -k * g : 0.0;
     dp = g < 0 ? -k : 0.0;
     w = g < 0 ? 0.5 * k * g * g : 0.0;
@@ -92,6 +94,11 @@ void normal_law(double k, double delta, double g, double& p, double& dp, double&
     p = k * (delta - g) * (delta - g) / (2 * delta);
     dp = -k * (delta - g) / delta;
     w = k * std::pow(delta - g, 3) / (6 * delta);
+  } else if (ds > 0) {
+    const double d = -g, ex = std::exp(std::min(d / ds, 50.0));
+    p = k * (0.5 * delta + ds * (ex - 1));
+    dp = -k * ex;
+    w = k * (delta * delta / 6 + 0.5 * delta * d + ds * ds * (ex - 1) - ds * d);
   } else {
     p = k * (-g + 0.5 * delta);
     dp = -k;
@@ -659,7 +666,8 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
   const double kn = settings_.penalty_N_mm3 * slaves_[s].area;
   const double kt = settings_.tangential_ratio * kn;
   double pn, dpn, wn;
-  normal_law(kn, delta, best_gap, pn, dpn, wn);
+  normal_law(kn, delta, settings_.stiffening_depth_mm, best_gap, pn, dpn, wn);
+  st.stiffness_factor = std::max(1.0, -dpn / kn);
   const Eigen::Vector3d& n = hit.normal;
   const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - n * n.transpose();
   const Eigen::Vector3d t_tr = P * old.t - kt * (P * dr);
@@ -722,12 +730,22 @@ void YarnContact::add_row_bound(Eigen::VectorXd& rows) const {
   // |dF/dr| <= (1 + k_t / k_n) sqrt(3) k_n per component row; r = x_s - sum N_a x_a with
   // sum N_a = 1 gives at most 2 |dF/dr| on the slave row and on each master row.
   // The sums depend on the candidates only: kept until the next search changes them.
-  if (row_bound_stale_ || row_bound_.size() != rows.size()) {
+  // With the stiffening law the normal stiffness of a slave is k times its committed factor: the
+  // sums take each factor with a reserve of 1.5 and are rebuilt when a factor comes within 10 %
+  // of the one they were built for.
+  const int ns = static_cast<int>(slaves_.size());
+  const double reserve = settings_.stiffening_depth_mm > 0 ? 1.5 : 1.0;
+  bool outgrown = bound_factor_.size() != slaves_.size();
+  for (int s = 0; s < ns && !outgrown; ++s)
+    outgrown = reserve > 1 && 1.1 * state_[s].stiffness_factor > bound_factor_[s];
+  if (row_bound_stale_ || outgrown || row_bound_.size() != rows.size()) {
     row_bound_.setZero(rows.size());
+    bound_factor_.resize(slaves_.size());
     const double c = 2 * std::sqrt(3.0) * (1 + settings_.tangential_ratio);
     std::vector<int> seen;
-    for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
-      const double k = c * settings_.penalty_N_mm3 * slaves_[s].area;
+    for (int s = 0; s < ns; ++s) {
+      bound_factor_[s] = reserve * state_[s].stiffness_factor;
+      const double k = c * settings_.penalty_N_mm3 * slaves_[s].area * bound_factor_[s];
       seen.assign(1, slaves_[s].node);
       for (int q = first_[s]; q < first_[s + 1]; ++q)
         for (int n : faces_[candidates_[q].face].nodes) seen.push_back(n);

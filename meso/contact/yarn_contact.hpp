@@ -43,6 +43,10 @@ namespace wovenform::meso {
 
 struct ContactSettings {
   double penalty_N_mm3 = 1e3;   ///< normal penalty per unit slave area eps_n [N/mm^3]
+  /// Stiffening of the normal law with the penetration d = -g: dp/dd = k exp(d / d_s), the
+  /// contact of two fibre bundles stiffening as their surface layers pack (d_s [mm]; <= 0: linear,
+  /// dp/dd = k). Keeps pressed crossovers shallow with a penalty sized to the soft yarn.
+  double stiffening_depth_mm = 0;
   double ramp_mm = 0.0;         ///< activation distance delta: force starts at gap delta [mm]
   double friction = 0.2;        ///< Coulomb coefficient mu [-]
   double tangential_ratio = 1.0;  ///< stick stiffness k_t = ratio * k_n [-]
@@ -194,6 +198,7 @@ class YarnContact : public ExtraForm {
     Eigen::Vector3d t = Eigen::Vector3d::Zero();  ///< tangential force on the slave [N]
     Eigen::Vector3d F = Eigen::Vector3d::Zero();  ///< total contact force on the slave [N]
     double energy = 0, dissipation = 0, gap = 0;
+    double stiffness_factor = 1;  ///< dp/dd over the penalty at the gap (stiffening law) [-]
     bool active = false, slip = false;
   };
 
@@ -213,6 +218,9 @@ class YarnContact : public ExtraForm {
   mutable bool groups_stale_ = true;
   mutable Eigen::VectorXd row_bound_;              ///< add_row_bound's sums, built when asked for
   mutable bool row_bound_stale_ = true;            ///< the candidates changed since
+  /// Stiffness factor of each slave in row_bound_ (the committed factor when it was built;
+  /// rebuilt when a slave's committed factor outgrows it by 10 %).
+  mutable std::vector<double> bound_factor_;
   /// A distant slave: skipped while moved + its relative motion in the trial < budget [mm];
   /// moved sums the motions of the commits since the examination (and of the examined trial).
   struct Sleep {

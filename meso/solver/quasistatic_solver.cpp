@@ -141,8 +141,17 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   Eigen::VectorXd q = model.q(), w = Eigen::VectorXd::Zero(na), f(na), f_old(na), daff(na);
   Eigen::VectorXd r_full = model.reactions(), wbar = Eigen::VectorXd::Zero(na);
   const int hold_steps = static_cast<int>(std::lround(opt.hold_fraction * opt.steps));
-  const int total = opt.steps + hold_steps;
-  const double trend_steps = opt.trend_fraction * opt.steps;
+  // Adaptive rate: the ramp parameter tau advances by rate / steps per step (tau = n / steps at
+  // rate 1), the rate halved down to min_rate where the cell lags behind the drive (damping or
+  // kinetic energy above half their limits over the last control window) and raised again
+  // (x 1.25, at most 1) where it keeps up easily; at most max_steps_factor * steps ramp steps.
+  const bool adaptive = opt.adaptive_rate;
+  const int window = std::max(20, opt.steps / (4 * opt.records));  // a quarter of a record's
+  const long ramp_budget = static_cast<long>(opt.max_steps_factor * opt.steps);
+  double tau = 0, rate = 1;
+  double Wd_window = 0, put_in_window = 0;
+  int ramp_end = -1;  // the step where the ramp ended
+  double trend_steps = opt.trend_fraction * opt.steps;
   double W = 0, Waff = 0, Wd = 0, KE = 0, c = 0, Wd_record = 0, put_in_record = 0;
   double Wabs = 0;  // sum of |work| of the drivers and the predictor, step by step
   // Energy stored at the start (contact springs at rest): released as motion at the start.
@@ -152,8 +161,23 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   f.setZero();
   Eigen::VectorXd R_ramp_end;
   Eigen::VectorXd q1, w_old, w_mid;  // per step; kept to allocate once
-  for (int n = 1; n <= total; ++n) {
-    const double lam = smooth_ramp(static_cast<double>(n) / opt.steps);
+  for (int n = 1; ramp_end < 0 || n <= ramp_end + hold_steps; ++n) {
+    const bool in_ramp = ramp_end < 0;
+    if (in_ramp) {
+      tau = std::min(1.0, tau + rate / opt.steps);
+      if (tau >= 1.0) ramp_end = n;
+      else if (n >= ramp_budget) {
+        std::ostringstream s;
+        s << "explicit quasi-static: the ramp needs more than " << ramp_budget << " steps ("
+          << opt.max_steps_factor << " x " << opt.steps << "): at load factor "
+          << smooth_ramp(tau) << " the drive is at " << rate
+          << " of its rate and the cell still lags behind it (damping or kinetic energy over "
+          << "their limits): it does not relax (a snap) or needs more steps";
+        throw common::NumericalError(s.str());
+      }
+    }
+    const double lam = smooth_ramp(tau);
+    const int total = ramp_end < 0 ? n + hold_steps : ramp_end + hold_steps;
     q1 = q;
     const Eigen::VectorXd p = path(lam);
     for (size_t k = 0; k < pres.size(); ++k)
@@ -242,12 +266,12 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     w_mid = 0.5 * (w + w_old);
     Wd += c * (m.cwiseProduct(w_mid - wbar)).dot(w_mid);
     // In the hold the load stands still: no trend to keep.
-    if (n >= opt.steps) wbar.setZero();
+    if (!in_ramp || ramp_end == n) wbar.setZero();
     else if (trend_steps >= 1) wbar += (w - wbar) / trend_steps;
     KE = 0.5 * w.dot(m.cwiseProduct(w));
     const double stored = model.internal_energy() + model.form_energy();
     if (!std::isfinite(KE) ||
-        (n > opt.steps / 100 &&
+        (tau > 0.01 &&
          KE > 10 * std::max({std::abs(W) + std::abs(Waff), stored, E_start, 1e-12}))) {
       int k = 0;
       w.cwiseAbs().maxCoeff(&k);
@@ -266,7 +290,28 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
         << " mm), damping c = " << c;
       throw common::NumericalError(s.str());
     }
-    if (n == opt.steps) R_ramp_end = r_full;
+    if (n == ramp_end) R_ramp_end = r_full;
+    if (adaptive && in_ramp && n % window == 0) {
+      const double dWd = Wd - Wd_window, dput = Wabs - put_in_window;
+      const double stored_now = model.internal_energy() + model.form_energy();
+      const double d_share = dWd / std::max(dput, 1e-300);
+      const double k_share = KE / std::max(stored_now, 1e-300);
+      Wd_window = Wd, put_in_window = Wabs;
+      // from the second recorded interval on, as the records' check (the first holds the release
+      // of the contact state at rest, which no rate of the drive changes)
+      if (next_record > 2 && dput > 0) {
+        const bool lags = (opt.max_damping_share > 0 && d_share > 0.5 * opt.max_damping_share) ||
+                          (opt.max_kinetic_share > 0 && lam > 0.05 &&
+                           k_share > 0.5 * opt.max_kinetic_share);
+        const bool easy = d_share < 0.2 * opt.max_damping_share &&
+                          (lam <= 0.05 || k_share < 0.2 * opt.max_kinetic_share);
+        const double old = rate;
+        if (lags) rate = std::max(opt.min_rate, 0.5 * rate);
+        else if (easy) rate = std::min(1.0, 1.25 * rate);
+        if (rate != old) trend_steps = opt.trend_fraction * opt.steps / rate;
+        rep.min_rate = std::min(rep.min_rate, rate);
+      }
+    }
     QuasiStaticRecord rec;
     rec.step = n;
     rec.load_factor = lam;
@@ -276,7 +321,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     rec.driver_work = W;
     rec.affine_work = Waff;
     rec.damping_work = Wd;
-    if (n <= opt.steps && next_record <= opt.records &&
+    if (in_ramp && next_record <= opt.records &&
         lam >= static_cast<double>(next_record) / opt.records - 1e-12) {
       ++next_record;
       // Quasi-static or not: between two records the damping may take a small share of the
@@ -315,7 +360,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       if (on_record) on_record(rec);
     }
   }
-  rep.steps = total;
+  rep.steps = ramp_end + hold_steps;
+  rep.ramp_steps = ramp_end;
   rep.driver_work = W;
   rep.affine_work = Waff;
   rep.mass_added /= mass_start;

@@ -56,6 +56,14 @@ struct QuasiStaticOptions {
   /// energy (flag only; it never stops a run).
   double max_kinetic_share = 0.05;
   bool stop_when_dynamic = true;
+  /// Adaptive rate: the drive slows (down to min_rate of its rate) where the damping or the
+  /// kinetic energy over a control window (a quarter of a record's steps) passes half its limit
+  /// above (max_damping_share, max_kinetic_share), and speeds
+  /// up again where both stay below a fifth of it; the ramp may take up to max_steps_factor *
+  /// steps steps (then NumericalError). false: steps steps at a fixed rate.
+  bool adaptive_rate = false;
+  double min_rate = 1.0 / 32;
+  double max_steps_factor = 8;
 };
 
 /// A recorded state (also the final one after the hold).
@@ -77,6 +85,8 @@ struct QuasiStaticRecord {
 
 struct QuasiStaticReport {
   int steps = 0;
+  int ramp_steps = 0;           ///< steps of the ramp (steps at rate 1; more where it slowed)
+  double min_rate = 1;          ///< the slowest rate of the drive over the ramp (adaptive rate)
   double mass_total = 0;        ///< fictitious mass on the active dofs [t, with dt = 1 s]
   double kinetic_to_internal_max = 0;  ///< over the recorded ramp states past 5 % of the load
   /// driver_work + affine_work = stored + kinetic + damping_work (up to the step's round-off).

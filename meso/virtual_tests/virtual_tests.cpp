@@ -31,13 +31,23 @@ int pinned_node(const DofMap& d) {
   throw common::InputError("cell mesh", "nodes", "no independent node", "at least one");
 }
 
-/// Runs one macro path; fills the curve through `record` after every converged increment.
+/// A settling step before a test: its path from rest (H at 0 = 0) and what to keep of the settled
+/// state (its driver reactions R).
+struct Settle {
+  std::function<MacroH(double)> H;
+  std::function<void(LoadCaseResult&, const MacroH& R)> settled;
+  double steps_fraction = 0.1;  ///< its steps over the test's
+};
+
+/// Runs one macro path (after the settling step, if any: its own ramp and hold, so that the test
+/// starts from the settled equilibrium at rest); fills the curve through `record` after every
+/// converged increment, with the work put in since the test's start net of the kinetic energy.
 LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const std::string& name,
                         const std::function<MacroH(double)>& H,
-                        const std::function<void(LoadCaseResult&, const MacroH& R, const MacroH& h)>&
-                            record,
+                        const std::function<void(LoadCaseResult&, const MacroH& R, const MacroH& h,
+                                                 double net_work)>& record,
                         int increments, const CaseProgress& progress,
-                        const common::WorkSharing* sharing) {
+                        const common::WorkSharing* sharing, const Settle* settle = nullptr) {
   const auto t0 = common::Clock::now();
   LoadCaseResult res;
   res.name = name;
@@ -54,11 +64,14 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
     throw;
   }
   res.dof = model->dofs().num_reduced();
-  record(res, MacroH::Zero(), MacroH::Zero());
+  record(res, MacroH::Zero(), MacroH::Zero(), 0.0);
   MacroH R_old = MacroH::Zero(), H_old = MacroH::Zero();
-  // The state of a converged increment (Newton) or a recorded step (explicit).
-  auto take_state = [&](double load_factor) {
-    ++res.increments;
+  // The settling step's work, damping and steps, counted in the case's totals.
+  double settle_work = 0, settle_damping = 0;
+  int settle_steps = 0;
+  // The state of a converged increment (Newton) or a recorded step (explicit), with the work put
+  // in since the test's start net of the kinetic energy [mJ].
+  auto take_state = [&](double load_factor, double net_work) {
     res.reached = load_factor;
     const MacroH R = driver_reactions(*model), h = H(load_factor);
     res.driver_work_mJ += 0.5 * (R + R_old).cwiseProduct(h - H_old).sum();
@@ -71,9 +84,38 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
     res.friction_dissipation_mJ = c.dissipation_mJ;
     res.contact_active = c.active;
     res.contact_slipping = c.slipping;
-    record(res, R, h);
+    record(res, R, h, net_work);
+    ++res.increments;
   };
   try {
+    if (settle) {
+      if (spec.method == VirtualTestMethod::newton) {
+        NewtonOptions opt = spec.newton;
+        opt.increments = 4;
+        opt.solver = LinearSolverKind::umfpack;
+        solve_newton(*model, macro_path(settle->H), opt, [&](const IncrementReport& r) {
+          res.newton_iterations += r.iterations;
+          if (!r.converged) ++res.cutbacks;
+        });
+        settle_work = 0;  // Newton: the work of the settling path by the trapezoid below
+      } else {
+        QuasiStaticOptions opt = name == "shear" ? spec.explicit_shear : spec.explicit_biaxial;
+        opt.steps = std::max(100, static_cast<int>(std::lround(settle->steps_fraction * opt.steps)));
+        opt.records = 1;
+        opt.yarn_net_predictor = true;
+        opt.stop_when_dynamic = false;  // a hold follows: its end state is what matters
+        const QuasiStaticReport rep = solve_quasistatic(*model, macro_path(settle->H), opt, {});
+        settle_work = rep.driver_work + rep.affine_work - rep.kinetic;
+        settle_damping = rep.damping_work;
+        settle_steps = rep.steps;
+      }
+      const MacroH R = driver_reactions(*model);
+      if (spec.method == VirtualTestMethod::newton)
+        settle_work = 0.5 * R.cwiseProduct(settle->H(1.0)).sum();  // a linear estimate
+      settle->settled(res, R);
+      R_old = R, H_old = settle->H(1.0);
+      res.driver_work_mJ = settle_work;
+    }
     if (spec.method == VirtualTestMethod::newton) {
       res.method = "newton";
       NewtonOptions opt = spec.newton;
@@ -90,7 +132,9 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
           ++res.cutbacks;
           return;
         }
-        take_state(r.load_factor);
+        const MacroH R = driver_reactions(*model), h = H(r.load_factor);
+        take_state(r.load_factor, res.driver_work_mJ - settle_work +
+                                      0.5 * (R + R_old).cwiseProduct(h - H_old).sum());
       });
     } else {
       res.method = "explicit_quasistatic";
@@ -102,19 +146,21 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
           solve_quasistatic(*model, macro_path(H), opt, [&](const QuasiStaticRecord& r) {
             if (r.hold) {  // the held end state replaces the end of the ramp
               for (auto* v : {&res.eps11, &res.eps22, &res.t11_N, &res.t22_N, &res.gamma_rad,
-                              &res.couple_Nmm, &res.record_kinetic_share, &res.record_damping_share})
+                              &res.couple_Nmm, &res.net_work_mJ, &res.record_kinetic_share,
+                              &res.record_damping_share})
                 if (!v->empty()) v->pop_back();
               if (!res.record_quasi_static.empty()) res.record_quasi_static.pop_back();
               --res.increments;
             }
-            res.explicit_steps = r.step;
-            res.damping_work_mJ = r.damping_work;
+            res.explicit_steps = settle_steps + r.step;
+            res.damping_work_mJ = settle_damping + r.damping_work;
             res.kinetic_mJ = r.kinetic;
-            take_state(r.load_factor);
+            take_state(r.load_factor, r.driver_work + r.affine_work - r.kinetic);
             res.record_kinetic_share.push_back(r.kinetic_share);
             res.record_damping_share.push_back(r.damping_share);
             res.record_quasi_static.push_back(r.quasi_static);
-            res.driver_work_mJ = r.driver_work;  // per step, more accurate than per record
+            // per step, more accurate than per record
+            res.driver_work_mJ = settle_work + r.driver_work + r.affine_work;
             if (progress) {
               IncrementReport ir;
               ir.increment = res.increments;
@@ -126,7 +172,8 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
           });
       res.kinetic_to_internal_max = rep.kinetic_to_internal_max;
       res.hold_change = rep.hold_change;
-      res.explicit_steps = rep.steps;
+      res.explicit_steps = settle_steps + rep.steps;
+      res.drive_min_rate = rep.min_rate;
       res.dynamic_records = static_cast<int>(std::count(res.record_quasi_static.begin(), res.record_quasi_static.end(), false));
       res.assembly_s = rep.element_s;
       res.contact_search_s = rep.contact_search_s;
@@ -175,6 +222,7 @@ nlohmann::json LoadCaseResult::to_json() const {
     j["linear_solver"] = linear_solver;
   } else {
     j["explicit_steps"] = explicit_steps;
+    j["drive_min_rate"] = drive_min_rate;
     j["damping_work_mJ"] = damping_work_mJ;
     j["kinetic_energy_mJ"] = kinetic_mJ;
     j["kinetic_to_internal_max"] = kinetic_to_internal_max;
@@ -207,6 +255,8 @@ nlohmann::json LoadCaseResult::to_json() const {
   j["factorization_s"] = factorization_s;
   j["solve_s"] = solve_s;
   if (name == "shear") {
+    j["pretension_T11_N"] = pretension_T11_N;
+    j["pretension_T22_N"] = pretension_T22_N;
     j["shear_angle_reached_deg"] = gamma_rad.empty() ? 0.0 : gamma_rad.back() * 180 / M_PI;
   } else if (!eps11.empty()) {
     j["final_eps11"] = eps11.back();
@@ -244,16 +294,23 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.hex.hourglass_modulus = el.at("hourglass_ratio").get<double>() * s.material.E1;
   const auto& c = w.at("contact");
   s.contact.friction = c.at("friction");
-  s.contact.penalty_N_mm3 = c.at("penalty_N_mm3");
+  const double t_min = std::min(w.at("warp").at("thickness_mm").get<double>(),
+                                w.at("weft").at("thickness_mm").get<double>());
+  // The penalty sized by the yarn: a contact layer as compliant as 1 / scale of a yarn whose
+  // section has the transverse modulus at rest of its law.
+  const double E_T = s.material.transverse == TransverseLaw::modes
+                         ? s.material.K_comp + s.material.G23
+                         : s.material.E_eps;
+  s.contact.penalty_N_mm3 = c.contains("penalty_N_mm3")
+                                ? c.at("penalty_N_mm3").get<double>()
+                                : c.at("penalty_scale").get<double>() * E_T / t_min;
+  s.contact.stiffening_depth_mm = c.at("stiffening_depth_thickness").get<double>() * t_min;
   s.contact.two_pass = c.at("two_pass");
   s.contact.ramp_mm = c.at("ramp_gaps").get<double>() * w.value("gap_mm", 0.01);
   // The default depth window (two search margins, ~ an element) reaches through the thin end of
   // a lens: the node then "penetrates" the far face of the other yarn by most of its thickness
   // and is thrown out (an energy source in the explicit route, a Newton cycle in the implicit).
-  s.contact.max_depth_mm =
-      c.at("max_depth_thickness").get<double>() *
-      std::min(w.at("warp").at("thickness_mm").get<double>(),
-               w.at("weft").at("thickness_mm").get<double>());
+  s.contact.max_depth_mm = c.at("max_depth_thickness").get<double>() * t_min;
   // The meshed gap (and the small penetrations the faceting leaves) would otherwise pre-load
   // the crossovers at rest (about 25 MPa for a ramp of 2 gaps at the default penalty).
   s.contact.stress_free_start = true;
@@ -269,6 +326,8 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.max_strain = v.at("max_strain");
   s.increments_biaxial = v.at("increments_biaxial");
   s.shear_max_rad = v.at("shear_max_deg").get<double>() * M_PI / 180;
+  s.shear_pretension = v.at("shear_pretension");
+  s.shear_settle_fraction = v.at("shear_settle_fraction");
   s.increments_shear = v.at("increments_shear");
   s.method = v.at("method") == "newton" ? VirtualTestMethod::newton
                                         : VirtualTestMethod::explicit_quasistatic;
@@ -276,6 +335,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
     o->step_safety = v.at("explicit_step_safety");
     o->search_interval = v.at("contact_search_interval");
     o->hold_fraction = v.at("explicit_hold_fraction");
+    o->adaptive_rate = v.at("explicit_adaptive_rate");
   }
   s.explicit_biaxial.steps = v.at("explicit_steps_biaxial");
   s.explicit_shear.steps = v.at("explicit_steps_shear");
@@ -300,11 +360,12 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
     }
     return h;
   };
-  auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h) {
+  auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h, double net_work) {
     r.eps11.push_back(std::log1p(h(0, 0)));
     r.eps22.push_back(std::log1p(h(1, 1)));
     r.t11_N.push_back(warp_tension_per_yarn(mesh, R));
     r.t22_N.push_back(weft_tension_per_yarn(mesh, R));
+    r.net_work_mJ.push_back(net_work);
   };
   LoadCaseResult r =
       run_case(mesh, spec, k_name(k), H, record, spec.increments_biaxial, progress, sharing);
@@ -312,20 +373,52 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
   return r;
 }
 
+MacroH shear_path_H(const VirtualTestSpec& spec, double lambda) {
+  const double e = spec.shear_pretension;
+  return (1 + e) * shear_H(lambda * spec.shear_max_rad) + e * MacroH::Identity();  // (1+e) F - I
+}
+
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress, const common::WorkSharing* sharing) {
-  const double gmax = spec.shear_max_rad;
-  auto H = [=](double lambda) { return shear_H(lambda * gmax); };
-  auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h) {
-    // gamma from H: H(1,0) = sin(gamma/2).
-    const double g = 2 * std::asin(std::clamp(h(1, 0), -1.0, 1.0));
+  const double stretch = 1 + spec.shear_pretension;
+  // Per crossover cell p1 x p2, as the macro tables (FORMULATION.md §1): the periodic cell
+  // holds (Lx / p_weft)(Ly / p_warp) of them.
+  const double cells =
+      mesh.cell_x_mm * mesh.cell_y_mm / (mesh.warp_spacing_mm * mesh.weft_spacing_mm);
+  auto H = [&spec](double lambda) { return shear_path_H(spec, lambda); };
+  auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h, double net_work) {
+    // gamma from H: H(1,0) = (1 + e) sin(gamma/2); dH/dgamma = (1 + e) shear_dH.
+    const double g = 2 * std::asin(std::clamp(h(1, 0) / stretch, -1.0, 1.0));
     r.gamma_rad.push_back(g);
-    // Per crossover cell p1 x p2, as the macro tables (FORMULATION.md §1): the periodic cell
-    // holds (Lx / p_weft)(Ly / p_warp) of them.
-    const double cells = mesh.cell_x_mm * mesh.cell_y_mm / (mesh.warp_spacing_mm * mesh.weft_spacing_mm);
-    r.couple_Nmm.push_back(shear_couple(R, g) / cells);
+    r.couple_reaction_Nmm.push_back(stretch * shear_couple(R, g) / cells);
+    r.couple_Nmm.push_back(r.couple_reaction_Nmm.back());
+    r.net_work_mJ.push_back(net_work);
   };
-  return run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress, sharing);
+  // The settling step: equibiaxial stretch e from rest, held during the shear.
+  Settle settle;
+  settle.H = [e = spec.shear_pretension](double lambda) {
+    MacroH h = MacroH::Zero();
+    h(0, 0) = h(1, 1) = lambda * e;
+    return h;
+  };
+  settle.settled = [&mesh](LoadCaseResult& r, const MacroH& R) {
+    r.pretension_T11_N = warp_tension_per_yarn(mesh, R);
+    r.pretension_T22_N = weft_tension_per_yarn(mesh, R);
+  };
+  settle.steps_fraction = spec.shear_settle_fraction;
+  LoadCaseResult r = run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress,
+                              sharing, spec.shear_pretension > 0 ? &settle : nullptr);
+  // The couple from the work put in since the settled state, net of the kinetic energy, by
+  // differences across each state (centred inside, one-sided at the last): the power balance
+  // C dgamma = dW over the steps between the states, where the reaction at one state would carry
+  // the oscillation of that step.
+  const size_t n = r.gamma_rad.size();
+  for (size_t i = 1; i < n; ++i) {
+    const size_t a = i - 1, b = std::min(i + 1, n - 1);
+    const double dg = r.gamma_rad[b] - r.gamma_rad[a];
+    if (dg > 0) r.couple_Nmm[i] = (r.net_work_mJ[b] - r.net_work_mJ[a]) / dg / cells;
+  }
+  return r;
 }
 
 namespace {
@@ -497,7 +590,10 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
         << "linearly along the neighbouring rays at the same normalised radius, then linearly in "
         << "the polar angle; " << clamped << " negative grid values set to 0. shear: "
         << shear->method << ", reached " << g.back() * 180 / M_PI << " deg of "
-        << spec.shear_max_rad * 180 / M_PI << " deg (" << lifted
+        << spec.shear_max_rad * 180 / M_PI << " deg, C from the work put in net of the kinetic "
+        << "energy; settling: equibiaxial strain " << spec.shear_pretension
+        << " held during the shear (tensions at the settled state " << shear->pretension_T11_N
+        << " / " << shear->pretension_T22_N << " N per yarn) (" << lifted
         << " points lifted to the running maximum); linear extrapolation above";
   if (shear->dynamic_records > 0)
     notes << "; NOT QUASI-STATIC at " << shear->dynamic_records << " of " << shear->record_quasi_static.size()

@@ -20,6 +20,7 @@
 #include "common/work_sharing.hpp"
 #include "meso/contact/yarn_contact.hpp"
 #include "meso/mesh/hex_mesh.hpp"
+#include "meso/solver/macro_loads.hpp"
 #include "meso/solver/newton_solver.hpp"
 #include "meso/solver/quasistatic_solver.hpp"
 
@@ -38,6 +39,12 @@ struct VirtualTestSpec {
   double max_strain = 0.02;       ///< engineering strain of the larger component at the ray end
   int increments_biaxial = 8;
   double shear_max_rad = 60 * M_PI / 180;
+  /// Settling step of the shear: an equibiaxial engineering strain e applied from rest (its own
+  /// ramp, shear_settle_fraction of the shear's steps, and hold) and held while the cell is sheared
+  /// (F_bar = (1 + e) F_shear), so that the crossovers carry a normal force as in a clamped
+  /// picture frame (0: none).
+  double shear_pretension = 0;
+  double shear_settle_fraction = 0.1;
   int increments_shear = 30;
   int grid_points = 11;           ///< tension table points per axis
   int shear_points = 31;
@@ -60,10 +67,17 @@ struct LoadCaseResult {
   /// Converged states, starting with the reference state: log strains, tensions per yarn [N],
   /// shear angle [rad], couple per crossover cell p1 x p2 [N mm] (the macro tables' cell).
   std::vector<double> eps11, eps22, t11_N, t22_N, gamma_rad, couple_Nmm;
+  /// Per state: the work put in net of the kinetic energy [mJ] (shear: since the settled state);
+  /// shear: the couple from the driver reactions at the state [N mm] (couple_Nmm is the one from
+  /// the work, by differences across the states).
+  std::vector<double> net_work_mJ, couple_reaction_Nmm;
+  /// shear: yarn tensions at the end of the settling step [N per yarn].
+  double pretension_T11_N = 0, pretension_T22_N = 0;
   std::string method;               ///< "explicit_quasistatic" or "newton"
   std::string mirror_of;            ///< the ray it mirrors (VirtualTestSpec::mirror_balanced)
   int dof = 0, increments = 0, newton_iterations = 0, cutbacks = 0;
   int explicit_steps = 0;
+  double drive_min_rate = 1;        ///< explicit: slowest rate of the adaptive drive [-]
   double damping_work_mJ = 0, kinetic_mJ = 0, kinetic_to_internal_max = 0;
   double hold_change = 0;           ///< explicit: relative change of the reactions in the hold
   /// explicit, per recorded state: kinetic/stored energy, damping work over the work put in
@@ -94,6 +108,8 @@ using CaseProgress = std::function<void(const std::string& name, const Increment
 LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
                            const CaseProgress& progress = {},
                            const common::WorkSharing* sharing = nullptr);
+/// The shear's macro path from the settled state: picture-frame shear at the held stretch.
+MacroH shear_path_H(const VirtualTestSpec& spec, double lambda);
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress = {},
                          const common::WorkSharing* sharing = nullptr);

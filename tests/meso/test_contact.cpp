@@ -111,7 +111,7 @@ TEST(ContactProjection, GapAndNormalOfATiltedFace) {
   EXPECT_FALSE(YarnContact::project(x, Eigen::Vector3d(2.5, 0.5, 0.3), g, xi, n));
 }
 
-class PressedBlocks : public ::testing::TestWithParam<std::tuple<double, int>> {};
+class PressedBlocks : public ::testing::TestWithParam<std::tuple<double, int, double>> {};
 
 /// Uniform compression through contact: sigma = E3 ln(h'/h) in both blocks, contact pressure
 /// p = eps_n (-g + delta/2), closing d = gap + (-g) + 2 (h - h'). Solved for sigma by bisection.
@@ -119,7 +119,7 @@ class PressedBlocks : public ::testing::TestWithParam<std::tuple<double, int>> {
 /// on 3 x 3): node-to-surface does not pass the contact patch test, the pressure is not uniform;
 /// the total force must still be within 1 %.
 TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
-  const auto [ramp, n_up] = GetParam();
+  const auto [ramp, n_up, ds] = GetParam();
   const double gap = 0.01, d = 0.03, eps_n = 2000;
   const bool matching = n_up == 3;
   TwoBlocks b = two_blocks(gap, 0, 1, 3, n_up);
@@ -129,6 +129,7 @@ TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
   ContactSettings cs;
   cs.penalty_N_mm3 = eps_n;
   cs.ramp_mm = ramp;
+  cs.stiffening_depth_mm = ds;
   cs.friction = 0.0;
   cs.periodic = false;
   cs.two_pass = false;
@@ -143,14 +144,17 @@ TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
   NewtonOptions opt;
   opt.increments = 6;
   opt.solver = LinearSolverKind::umfpack;
-  std::printf("[pressed blocks, ramp %.3f mm]\n", ramp);
+  std::printf("[pressed blocks, ramp %.3f mm, stiffening depth %.3f mm]\n", ramp, ds);
   solve_newton(model, path, opt, print);
   // Closed form.
   const double E = 100, h = 0.5;
-  auto closing = [&](double s) {
-    const double pen = s / eps_n - 0.5 * ramp;
-    return gap + pen + 2 * h * (1 - std::exp(-s / E));
+  // penetration at the contact pressure s: s = eps_n (ramp / 2 + d) (linear law) or
+  // eps_n (ramp / 2 + ds (exp(d / ds) - 1)) (stiffening law)
+  auto penetration = [&](double s) {
+    const double x = s / eps_n - 0.5 * ramp;
+    return ds > 0 ? ds * std::log1p(x / ds) : x;
   };
+  auto closing = [&](double s) { return gap + penetration(s) + 2 * h * (1 - std::exp(-s / E)); };
   double lo = 0, hi = 10;
   for (int it = 0; it < 200; ++it) {
     const double m = 0.5 * (lo + hi);
@@ -163,7 +167,7 @@ TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
   std::printf("  sigma exact %.6f MPa, reaction %.6f N, contact normal force %.6f N, element "
               "sigma_zz %.6f / %.6f MPa, penetration %.6e mm (exact %.6e)\n",
               sigma, -Rz, rep.normal_force_N, model.stresses()[0](2, 2),
-              model.stresses().back()(2, 2), rep.max_penetration_mm, sigma / eps_n - 0.5 * ramp);
+              model.stresses().back()(2, 2), rep.max_penetration_mm, penetration(sigma));
   EXPECT_NEAR(rep.normal_force_N, -Rz, 1e-4 * sigma);  // equilibrium (tilted normals: 1e-5)
   EXPECT_EQ(rep.active, n_top);
   if (!matching) {
@@ -172,11 +176,15 @@ TEST_P(PressedBlocks, PressureAndPenetrationAreExact) {
   }
   EXPECT_NEAR(-Rz, sigma, 1e-4 * sigma);
   for (const Eigen::Matrix3d& s : model.stresses()) EXPECT_NEAR(s(2, 2), -sigma, 1e-4 * sigma);
-  EXPECT_NEAR(rep.max_penetration_mm, sigma / eps_n - 0.5 * ramp, 1e-4 * sigma / eps_n);
+  EXPECT_NEAR(rep.max_penetration_mm, penetration(sigma), 1e-4 * sigma / eps_n);
+  if (ds > 0) {
+    EXPECT_GT(penetration(sigma), 1.5 * ds);  // well into the stiffened range (4.5 k)
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(RampAndMesh, PressedBlocks,
-                         ::testing::Combine(::testing::Values(0.0, 0.001), ::testing::Values(3, 4)));
+INSTANTIATE_TEST_SUITE_P(RampMeshAndStiffening, PressedBlocks,
+                         ::testing::Combine(::testing::Values(0.0, 0.001), ::testing::Values(3, 4),
+                                            ::testing::Values(0.0, 1e-4)));
 
 /// Press, then slide the upper block along x: once slipping, the tangential reaction is mu times
 /// the normal one; the work of the prescribed displacements equals the stored energy (elastic +
@@ -248,7 +256,7 @@ struct RidgeRun {
   double E_ridge_exact = 0, tangent_error = 0, tangent_scale = 0;
 };
 
-RidgeRun carry_round_ridge(bool valley, double rho, double ramp) {
+RidgeRun carry_round_ridge(bool valley, double rho, double ramp, double ds = 0) {
   HexMesh mesh;
   mesh.nodes = {{-1, -1, 0.3}, {0, -1, 0}, {0, 1, 0}, {-1, 1, 0.3}, {-1, -1, -0.3}, {-1, 1, -0.3}};
   const double h = 1e-3;  // slave: a tiny quad (4 slave nodes of area h^2 / 4) at the path point
@@ -263,6 +271,7 @@ RidgeRun carry_round_ridge(bool valley, double rho, double ramp) {
   ContactSettings cs;
   cs.penalty_N_mm3 = 1e4;
   cs.ramp_mm = ramp;
+  cs.stiffening_depth_mm = ds;
   cs.friction = 0;
   cs.periodic = false;
   cs.two_pass = false;  // the slave yarn (index 1) against the master (index 0)
@@ -303,8 +312,11 @@ RidgeRun carry_round_ridge(bool valley, double rho, double ramp) {
   const double ka = cs.penalty_N_mm3 * h * h / 4;
   for (const Eigen::Vector3d& c : corner) {
     const double g = valley ? -(rho + c.x()) : rho + c.x();
-    r.E_ridge_exact += g >= 0 ? ka * std::pow(ramp - g, 3) / (6 * ramp)
-                              : ka * (ramp * ramp / 6 + 0.5 * g * g - 0.5 * g * ramp);
+    const double d = -g;
+    r.E_ridge_exact += g >= 0  ? ka * std::pow(ramp - g, 3) / (6 * ramp)
+                       : ds > 0 ? ka * (ramp * ramp / 6 + 0.5 * ramp * d +
+                                        ds * ds * (std::exp(d / ds) - 1) - ds * d)
+                                : ka * (ramp * ramp / 6 + 0.5 * g * g - 0.5 * g * ramp);
   }
   // Tangent off the ridge (the normal turns with the slave) against central differences of f,
   // on the slave's own rows (the masters' rows leave out the slide of the closest point along
@@ -360,6 +372,14 @@ TEST(ContactRoundALensTip, EnergyIsContinuousAndForcesConservative) {
 /// again deep inside when a face projects it.
 TEST(ContactUnderAValley, EnergyIsContinuousAndForcesConservative) {
   expect_continuous_and_conservative(carry_round_ridge(true, 0.03, 0.01));
+}
+
+/// The same with the stiffening normal law (depth 0.03 mm at the ridge, three stiffening depths:
+/// the stiffness there is e^3 = 20 times the penalty): its force is the gradient of its energy.
+TEST(ContactUnderAValley, StiffeningLawIsConservative) {
+  const RidgeRun r = carry_round_ridge(true, 0.03, 0.01, 0.01);
+  expect_continuous_and_conservative(r);
+  EXPECT_GT(r.E_ridge, 2 * carry_round_ridge(true, 0.03, 0.01).E_ridge);  // it did stiffen
 }
 
 namespace {
