@@ -8,7 +8,7 @@ set -euo pipefail
 core=(build-essential cmake pkg-config
       libeigen3-dev libsuitesparse-dev libopenblas-dev
       libgmsh-dev gmsh libhdf5-dev nlohmann-json3-dev
-      libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev calculix-ccx)
+      libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev calculix-ccx libnlopt-cxx-dev)
 optional=(calculix-ccx hdf5-tools)
 
 want=("${core[@]}")

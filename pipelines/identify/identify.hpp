@@ -1,0 +1,128 @@
+#pragma once
+/// `wovenform identify`: the inverse method. Named yarn or contact parameters of a weave
+/// (keys of its "material" or "contact" object) are fitted to a measured normalized shear
+/// force curve (picture frame or bias extension) at chosen shear angles, with NLopt's bounded
+/// derivative-free LN_BOBYQA. Target at each angle: the geometric mean over the laboratories of
+/// F_norm converted to a couple per crossover cell, C = F_norm cos(gamma) p_warp p_weft
+/// (FORMULATION.md section 1). Objective: the RMS over the angles of ln(C_model / C_target).
+/// The model is a std::function, so tests can pass an analytic curve instead of the meso shear.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pipelines/compare/dataset.hpp"
+
+namespace wovenform::pipelines {
+
+/// One fitted parameter of the weave document.
+struct FitParameter {
+  std::string name;             ///< key, e.g. "G_MPa"
+  std::string pointer;          ///< JSON pointer in the weave document, e.g. "/material/G_MPa"
+  double initial = 0;           ///< value in the weave document (schema default if absent)
+  double lower = 0, upper = 0;  ///< bounds, units of the parameter
+  bool log_scale = false;       ///< optimized in ln(x) (when lower > 0), linearly otherwise
+};
+
+/// One fit point: a shear angle and the measured couple there.
+struct FitTarget {
+  double gamma_deg = 0;    ///< shear angle [deg]
+  double f_norm_N_mm = 0;  ///< geometric mean over the laboratories of F_norm [N/mm]
+  double couple_Nmm = 0;   ///< target C per crossover cell [N mm]
+  /// Per laboratory (Curve::group): geometric mean of its curves' F_norm [N/mm] and how many.
+  std::vector<std::string> labs;
+  std::vector<double> lab_f_norm_N_mm;
+  std::vector<int> lab_curves;
+  int curves_skipped_non_positive = 0;  ///< curves covering the angle with F_norm <= 0 (not used)
+};
+
+/// The targets at points_deg from a normalized shear force dataset, with the yarn spacings
+/// [mm]. InputError naming the dataset and the point when no curve covers a point (or none
+/// gives a positive value there) or when the dataset is not a normalized shear force.
+std::vector<FitTarget> fit_targets(const compare::Dataset& data,
+                                   const std::vector<double>& points_deg, double warp_spacing_mm,
+                                   double weft_spacing_mm);
+
+/// A model shear curve: records of the couple per crossover cell against the shear angle.
+struct ModelCurve {
+  bool ok = true;
+  std::string diagnosis;           ///< why it failed (empty when ok)
+  std::vector<double> gamma_rad;   ///< increasing [rad]
+  std::vector<double> couple_Nmm;  ///< C per crossover cell [N mm]
+};
+/// Parameter values (units of the parameters, order of the FitParameters) -> model curve.
+using ShearModel = std::function<ModelCurve(const std::vector<double>& values)>;
+
+/// One call of the model.
+struct Evaluation {
+  int index = 0;                   ///< 1-based
+  std::vector<double> values;      ///< parameter values
+  double error = 0;                ///< RMS of ln(C_model / C_target), or the penalty
+  std::vector<double> couple_Nmm;  ///< model C at each fit point [N mm] (NaN when failed)
+  double wall_s = 0;
+  bool ok = true;
+  std::string diagnosis;
+};
+
+struct FitOptions {
+  int max_evals = 40;
+  double xtol_rel = 1e-3;     ///< relative change of every parameter that stops the fit
+  double failure_error = 10;  ///< error given to an evaluation whose model failed
+  /// Called after every evaluation (progress lines, evaluations.csv).
+  std::function<void(const Evaluation&)> on_evaluation;
+};
+
+struct FitResult {
+  std::vector<double> values;      ///< the best parameter values found
+  double error = 0;                ///< their error
+  std::vector<double> couple_Nmm;  ///< their model C at the fit points [N mm]
+  int best = 0;                    ///< index (1-based) of the best evaluation
+  std::vector<Evaluation> evaluations;
+  std::string stop_reason;  ///< NLopt's result, e.g. "XTOL_REACHED"
+  double wall_s = 0;
+};
+
+/// RMS over the points of ln(C_model / C_target); C_model from the curve, linear between its
+/// records. A model couple <= 0 counts as 1e-3 of the target (ln = -6.9). Sets `couple_Nmm`.
+/// Returns false (and the diagnosis) when the curve does not reach a point.
+bool fit_error(const ModelCurve& curve, const std::vector<FitTarget>& targets, double& error,
+               std::vector<double>& couple_Nmm, std::string& diagnosis);
+
+/// Minimizes the error over the parameters' bounds with LN_BOBYQA, from their initial values.
+/// A failed model gives the penalty error and the fit goes on; NumericalError (with the model's
+/// diagnosis) when the first evaluation fails. Exceptions of the model are rethrown.
+FitResult fit_parameters(const std::vector<FitParameter>& params,
+                         const std::vector<FitTarget>& targets, const ShearModel& model,
+                         const FitOptions& options);
+
+/// The parameters named on the command line ("G_MPa", "friction", or "material/G_MPa") in a
+/// schema-validated weave document: keys of the schema's material then contact properties, of
+/// type number. bounds: "LO:HI" per name (or empty: [x0 / 10, 10 x0] clipped to the schema's
+/// limits). InputError naming `file` and the option on an unknown name, inverted bounds, bounds
+/// outside the schema's limits or an initial value outside its bounds.
+std::vector<FitParameter> resolve_fit_parameters(const nlohmann::json& weave,
+                                                 const nlohmann::json& schema,
+                                                 const std::vector<std::string>& names,
+                                                 const std::vector<std::string>& bounds,
+                                                 const std::string& file);
+
+struct IdentifyOptions {
+  std::string data;                        ///< dataset name or CSV file
+  std::vector<std::string> fit;            ///< parameter names
+  std::vector<double> points_deg{30, 50};  ///< fit points [deg]
+  std::vector<std::string> bounds;         ///< "LO:HI" per parameter (empty: defaults)
+  std::string density = "default";         ///< mesh preset
+  int max_evals = 40;
+  int shear_steps = 0;  ///< explicit shear ramp steps (0: the weave's, scaled to the angle)
+  int threads = 2;      ///< threads of one shear case (work sharing)
+  bool quiet = false;
+};
+
+/// The whole command: validate, mesh once, fit, write DIR/identified_weave.json,
+/// DIR/evaluations.csv, DIR/summary.json (atomically). Returns the summary. InputError (exit 2)
+/// on bad input before any solve; NumericalError (exit 3) when the first evaluation fails,
+/// after writing summary.json with status "failed".
+nlohmann::json run_identify(const std::string& weave_path, const std::string& out_dir,
+                            const IdentifyOptions& options);
+
+}  // namespace wovenform::pipelines

@@ -1,0 +1,307 @@
+// `wovenform identify`: the fit on an analytic model C(gamma) = a tan(gamma)^b (recovers a and b
+// from their own curve), the targets from laboratory curves (geometric means), a failing model
+// (penalty, or exit 3 on the first evaluation), bad command lines (exit 2 naming the file and
+// the option) and a short real run on the coarse plain cell.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "common/config.hpp"
+#include "common/csv.hpp"
+#include "common/errors.hpp"
+#include "pipelines/compare/dataset.hpp"
+#include "pipelines/identify/identify.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+namespace wp = wovenform::pipelines;
+
+/// A scratch directory of the running test's own.
+std::string tmp_dir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d =
+      fs::temp_directory_path() / ("wovenform_test_identify_" + name + "_" +
+                                   (info ? info->name() : "x") + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+/// Runs the binary with `args`; stdout discarded, stderr returned in err_text.
+int run(const std::string& args, std::string& err_text) {
+  const std::string err = tmp_dir("err") + "/stderr.txt";
+  const int s = std::system(
+      (std::string(WOVENFORM_BINARY) + " --quiet --threads 1 " + args + " >/dev/null 2>" + err)
+          .c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  err_text = ss.str();
+  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+}
+
+const std::string plain_glass = std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json";
+
+/// C(gamma) = a tan(gamma)^b [N mm], recorded every degree from 0 to 60.
+wp::ModelCurve power_tan(double a, double b) {
+  wp::ModelCurve c;
+  for (int d = 0; d <= 60; ++d) {
+    const double g = d * M_PI / 180;
+    c.gamma_rad.push_back(g);
+    c.couple_Nmm.push_back(a * std::pow(std::tan(g), b));
+  }
+  return c;
+}
+
+std::vector<wp::FitTarget> targets_of(const wp::ModelCurve& c, const std::vector<double>& deg) {
+  std::vector<wp::FitTarget> t;
+  for (const double d : deg) {
+    wp::FitTarget x;
+    x.gamma_deg = d;
+    x.couple_Nmm = c.couple_Nmm[static_cast<std::size_t>(d)];
+    t.push_back(x);
+  }
+  return t;
+}
+
+wp::FitParameter parameter(const std::string& name, double x0, double lo, double hi) {
+  wp::FitParameter p;
+  p.name = name;
+  p.pointer = "/material/" + name;
+  p.initial = x0;
+  p.lower = lo;
+  p.upper = hi;
+  p.log_scale = lo > 0;
+  return p;
+}
+}  // namespace
+
+TEST(IdentifyFit, RecoversTheParametersOfAnAnalyticCurve) {
+  const double a = 2.0, b = 1.5;  // N mm, -
+  const auto targets = targets_of(power_tan(a, b), {10, 20, 30, 40, 50});
+  const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10),
+                                                parameter("b", 1.0, 0.3, 4)};
+  int calls = 0;
+  wp::FitOptions o;
+  o.max_evals = 200;
+  o.on_evaluation = [&](const wp::Evaluation&) { ++calls; };
+  const wp::FitResult r = wp::fit_parameters(
+      params, targets, [](const std::vector<double>& x) { return power_tan(x[0], x[1]); }, o);
+  ASSERT_EQ(r.values.size(), 2u);
+  EXPECT_NEAR(r.values[0] / a, 1.0, 0.02) << r.stop_reason;
+  EXPECT_NEAR(r.values[1] / b, 1.0, 0.02) << r.stop_reason;
+  EXPECT_LT(r.error, 0.01);
+  EXPECT_EQ(calls, static_cast<int>(r.evaluations.size()));
+  EXPECT_LE(r.evaluations.size(), 200u);
+  // The first evaluation is the start as given.
+  EXPECT_EQ(r.evaluations.front().values, (std::vector<double>{1.0, 1.0}));
+  EXPECT_GT(r.evaluations.front().error, 0.1);
+}
+
+TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
+  const auto targets = targets_of(power_tan(2.0, 1.5), {20, 40});
+  const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10)};
+  auto model = [](const std::vector<double>& x) {
+    wp::ModelCurve c = power_tan(x[0], 1.5);
+    if (x[0] > 3) c.ok = false, c.diagnosis = "jammed";
+    return c;
+  };
+  wp::FitOptions o;
+  o.max_evals = 30;
+  const wp::FitResult r = wp::fit_parameters(params, targets, model, o);
+  int failed = 0;
+  for (const auto& e : r.evaluations)
+    if (!e.ok) {
+      ++failed;
+      EXPECT_EQ(e.error, o.failure_error);
+      EXPECT_EQ(e.diagnosis, "jammed");
+    }
+  EXPECT_GT(failed, 0);  // BOBYQA's first step from the middle of [0.1, 10] in ln a: a = 10^0.5 > 3
+  EXPECT_NEAR(r.values[0], 2.0, 0.04);
+
+  // Started where the model fails: a numerical error with the model's diagnosis.
+  const std::vector<wp::FitParameter> bad = {parameter("a", 5.0, 0.1, 10)};
+  try {
+    wp::fit_parameters(bad, targets, model, o);
+    ADD_FAILURE() << "no NumericalError";
+  } catch (const wovenform::common::NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("jammed"), std::string::npos) << e.what();
+  }
+}
+
+TEST(IdentifyTargets, GeometricMeanOverTheLaboratoriesOfTheirCurves) {
+  const std::string d = tmp_dir("targets");
+  const std::string csv = d + "/curves.csv";
+  {
+    // Straight lines through 0, sampled every 2 deg to 40 deg (the dataset bridges gaps <= 3 deg).
+    std::ofstream f(csv);
+    f << "legend_label,group,shear_angle_deg,value,unit\n";
+    const std::vector<std::pair<std::string, double>> curves = {
+        {"A 1,A", 0.2}, {"A 2,A", 0.8}, {"B,B", 0.1}, {"C,C", -0.1}};  // F_norm at 40 deg
+    for (const auto& [label, f40] : curves)
+      for (int a = 0; a <= 40; a += 2) f << label << ',' << a << ',' << f40 * a / 40 << ",N/mm\n";
+  }
+  // At 20 deg: A 0.1 and 0.4, B 0.05, C negative (not used).
+  const auto data = wp::compare::load_dataset(csv);
+  const auto t = wp::fit_targets(data, {20}, 5.0, 4.0);
+  ASSERT_EQ(t.size(), 1u);
+  ASSERT_EQ(t[0].labs.size(), 2u);
+  EXPECT_NEAR(t[0].lab_f_norm_N_mm[0], 0.2, 1e-12);  // sqrt(0.1 x 0.4)
+  EXPECT_EQ(t[0].lab_curves[0], 2);
+  EXPECT_NEAR(t[0].f_norm_N_mm, 0.1, 1e-12);  // sqrt(0.2 x 0.05)
+  EXPECT_EQ(t[0].curves_skipped_non_positive, 1);
+  EXPECT_NEAR(t[0].couple_Nmm, 0.1 * std::cos(20 * M_PI / 180) * 20, 1e-12);
+  // Past every curve: bad input naming the dataset and the point.
+  try {
+    wp::fit_targets(data, {20, 45}, 5.0, 4.0);
+    ADD_FAILURE() << "no InputError";
+  } catch (const wovenform::common::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(csv), std::string::npos) << m;
+    EXPECT_NE(m.find("45 deg"), std::string::npos) << m;
+  }
+}
+
+TEST(IdentifyCommand, UnknownParameterIsBadInput) {
+  const std::string d = tmp_dir("name");
+  std::string err;
+  EXPECT_EQ(run("identify " + plain_glass +
+                    " --data cao2008/pf_plain_normalized --fit G_MPa,Gx -o " + d + "/out",
+                err),
+            2);
+  EXPECT_NE(err.find("plain_glass.json"), std::string::npos) << err;
+  EXPECT_NE(err.find("--fit: \"Gx\" is not a key of /material or /contact"), std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(d + "/out"));
+  // Neither a key of another object.
+  EXPECT_EQ(
+      run("identify " + plain_glass +
+              " --data cao2008/pf_plain_normalized --fit mesh/elements_width -o " + d + "/out",
+          err),
+      2);
+  EXPECT_NE(err.find("/mesh"), std::string::npos) << err;
+}
+
+TEST(IdentifyCommand, InvertedBoundsAreBadInput) {
+  const std::string d = tmp_dir("bounds");
+  std::string err;
+  EXPECT_EQ(run("identify " + plain_glass +
+                    " --data cao2008/pf_plain_normalized --fit G_MPa,friction --bounds "
+                    "10:0.1,0.05:1 -o " +
+                    d + "/out",
+                err),
+            2);
+  EXPECT_NE(err.find("plain_glass.json"), std::string::npos) << err;
+  EXPECT_NE(err.find("--bounds: 10:0.1 for /material/G_MPa"), std::string::npos) << err;
+  // Bounds that exclude the weave's value (G_MPa 5) are bad input too.
+  EXPECT_EQ(
+      run("identify " + plain_glass +
+              " --data cao2008/pf_plain_normalized --fit G_MPa --bounds 10:20 -o " + d + "/out",
+          err),
+      2);
+  EXPECT_NE(err.find("excludes its value 5"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d + "/out"));
+}
+
+TEST(IdentifyCommand, PointOutsideEveryCurveIsBadInput) {
+  const std::string d = tmp_dir("point");
+  std::string err;
+  EXPECT_EQ(
+      run("identify " + plain_glass +
+              " --data cao2008/pf_plain_normalized --fit G_MPa --points 30,89 -o " + d + "/out",
+          err),
+      2);
+  EXPECT_NE(err.find("cao2008/pf_plain_normalized"), std::string::npos) << err;
+  EXPECT_NE(err.find("--points: 89 deg"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d + "/out"));
+  // A force-displacement dataset is not a shear curve.
+  EXPECT_EQ(run("identify " + plain_glass +
+                    " --data cao2008/be_plain_force_displacement --fit G_MPa -o " + d + "/out",
+                err),
+            2);
+  EXPECT_NE(err.find("cao2008/be_plain_force_displacement"), std::string::npos) << err;
+}
+
+TEST(IdentifyCommand, FirstEvaluationThatFailsExits3) {
+  // The plain cell with the paper's law, a fixed stiff penalty and the drive at a fixed rate, in
+  // "stop" mode: the shear stops where the cell snaps (10-15 deg), before the fit point.
+  const std::string d = tmp_dir("fail");
+  nlohmann::json w;
+  {
+    std::ifstream in(plain_glass);
+    w = nlohmann::json::parse(in);
+  }
+  w["material"] = {{"E1_MPa", 3.5e4}, {"transverse_law", "crushing"}, {"E_eps_MPa", 10},
+                   {"E0_crush_MPa", 3.5e4}, {"q", 1}, {"r", 2}, {"G_MPa", 5}, {"nu", 0}};
+  w.erase("element");
+  w["contact"] = {{"friction", 0.2}, {"penalty_N_mm3", 1e4}, {"stiffening_depth_thickness", 0}};
+  w["virtual_tests"]["explicit_adaptive_rate"] = false;
+  w["virtual_tests"]["shear_pretension_N_mm"] = 0;
+  const std::string jamming = d + "/jamming.json";
+  std::ofstream(jamming) << w.dump(1);
+  std::string err;
+  ASSERT_EQ(
+      run("identify " + jamming +
+              " --data cao2008/pf_plain_normalized --fit friction --points 20 --density coarse"
+              " --shear-steps 1000 --max-evals 3 -o " +
+              d + "/out",
+          err),
+      3)
+      << err;
+  EXPECT_NE(err.find("first evaluation failed"), std::string::npos) << err;
+  EXPECT_NE(err.find("explicit_shear_when_dynamic"), std::string::npos) << err;
+  std::ifstream in(d + "/out/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_EQ(s["evaluations"], 1);
+  EXPECT_FALSE(fs::exists(d + "/out/identified_weave.json"));
+}
+
+TEST(IdentifyCommand, ShortRunOnTheCoarsePlainCell) {
+  // The shipped cell at the weave's loading rate: one fit point at 4 deg, so a ramp to 5 deg.
+  const std::string d = tmp_dir("run");
+  std::string err;
+  ASSERT_EQ(run("identify " + plain_glass +
+                    " --data cao2008/pf_plain_normalized --fit friction --points 4 --density coarse"
+                    " --max-evals 3 -o " +
+                    d + "/out",
+                err),
+            0)
+      << err;
+  const std::string out = d + "/out";
+  ASSERT_TRUE(fs::exists(out + "/identified_weave.json"));
+  ASSERT_TRUE(fs::exists(out + "/evaluations.csv"));
+  ASSERT_TRUE(fs::exists(out + "/summary.json"));
+  const nlohmann::json v = wovenform::common::load_validated(
+      out + "/identified_weave.json", wovenform::common::schema_dir() + "/weave.schema.json");
+  ASSERT_TRUE(v.contains("identification"));
+  const auto& id = v["identification"];
+  EXPECT_EQ(id["dataset"], "cao2008/pf_plain_normalized");
+  EXPECT_EQ(id["evaluations"], 3);
+  EXPECT_EQ(id["density"], "coarse");
+  ASSERT_EQ(id["fit_points"].size(), 1u);
+  EXPECT_GT(id["fit_points"][0]["target_C_Nmm"].get<double>(), 0.0);
+  EXPECT_GT(id["fit_points"][0]["model_C_Nmm"].get<double>(), 0.0);
+  EXPECT_EQ(v["contact"]["friction"], id["parameters"][0]["identified"]);
+  const auto csv = wovenform::common::read_csv(out + "/evaluations.csv");
+  EXPECT_EQ(csv.rows.size(), 3u);
+  EXPECT_EQ(csv.columns, (std::vector<std::string>{"evaluation", "friction", "error",
+                                                   "C_Nmm_at_4deg", "wall_s"}));
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["evaluations"], 3);
+  EXPECT_TRUE(s["identified"].contains("friction"));
+  // The best of the three is reported.
+  double best = 1e300;
+  for (const auto& row : csv.rows) best = std::min(best, std::stod(row[2]));
+  EXPECT_NEAR(s["error"].get<double>(), best, 1e-9 * std::max(1.0, best));
+}
