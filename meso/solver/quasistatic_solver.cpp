@@ -142,11 +142,11 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   Eigen::VectorXd r_full = model.reactions(), wbar = Eigen::VectorXd::Zero(na);
   const int hold_steps = static_cast<int>(std::lround(opt.hold_fraction * opt.steps));
   // Adaptive rate: the ramp parameter tau advances by rate / steps per step (tau = n / steps at
-  // rate 1), the rate halved down to min_rate where the cell lags behind the drive (damping or
-  // kinetic energy above half their limits over the last control window) and raised again
+  // rate 1), the rate quartered down to min_rate where the cell lags behind the drive (damping or
+  // kinetic energy above 30 % of their limits over the last control window) and raised again
   // (x 1.25, at most 1) where it keeps up easily; at most max_steps_factor * steps ramp steps.
   const bool adaptive = opt.adaptive_rate;
-  const int window = std::max(20, opt.steps / (4 * opt.records));  // a quarter of a record's
+  const int window = std::max(20, opt.steps / (8 * opt.records));  // an eighth of a record's
   const long ramp_budget = static_cast<long>(opt.max_steps_factor * opt.steps);
   double tau = 0, rate = 1;
   double Wd_window = 0, put_in_window = 0;
@@ -222,6 +222,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       if (act[r] >= 0) dWaff += 0.5 * (r_full[r] + a.residual[r]) * daff[act[r]];
     W += dW, Waff += dWaff, Wabs += std::abs(dW) + std::abs(dWaff);
     model.commit(q1, a.residual, false);
+    if (in_ramp && ramp_end < 0 && opt.end_ramp_when && opt.end_ramp_when(model)) ramp_end = n;
     const bool searched = n % opt.search_interval == 0;
     if (searched) {
       const auto t_s = Clock::now();
@@ -300,13 +301,13 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       // from the second recorded interval on, as the records' check (the first holds the release
       // of the contact state at rest, which no rate of the drive changes)
       if (next_record > 2 && dput > 0) {
-        const bool lags = (opt.max_damping_share > 0 && d_share > 0.5 * opt.max_damping_share) ||
+        const bool lags = (opt.max_damping_share > 0 && d_share > 0.15 * opt.max_damping_share) ||
                           (opt.max_kinetic_share > 0 && lam > 0.05 &&
-                           k_share > 0.5 * opt.max_kinetic_share);
+                           k_share > 0.15 * opt.max_kinetic_share);
         const bool easy = d_share < 0.2 * opt.max_damping_share &&
                           (lam <= 0.05 || k_share < 0.2 * opt.max_kinetic_share);
         const double old = rate;
-        if (lags) rate = std::max(opt.min_rate, 0.5 * rate);
+        if (lags) rate = std::max(opt.min_rate, 0.25 * rate);
         else if (easy) rate = std::min(1.0, 1.25 * rate);
         if (rate != old) trend_steps = opt.trend_fraction * opt.steps / rate;
         rep.min_rate = std::min(rep.min_rate, rate);

@@ -56,12 +56,15 @@ struct QuasiStaticOptions {
   /// energy (flag only; it never stops a run).
   double max_kinetic_share = 0.05;
   bool stop_when_dynamic = true;
-  /// Adaptive rate: the drive slows (down to min_rate of its rate) where the damping or the
-  /// kinetic energy over a control window (a quarter of a record's steps) passes half its limit
+  /// Adaptive rate: the drive slows (x 1/4, down to min_rate of its rate) where the damping or the
+  /// kinetic energy over a control window (an eighth of a record's steps) passes 30 % of its limit
   /// above (max_damping_share, max_kinetic_share), and speeds
   /// up again where both stay below a fifth of it; the ramp may take up to max_steps_factor *
   /// steps steps (then NumericalError). false: steps steps at a fixed rate.
   bool adaptive_rate = false;
+  /// Ends the ramp early (then the hold) at the first step after which it returns true, given the
+  /// committed model (a load-controlled end: the settling step stops at a target tension).
+  std::function<bool(const MesoModel&)> end_ramp_when;
   double min_rate = 1.0 / 32;
   double max_steps_factor = 8;
 };

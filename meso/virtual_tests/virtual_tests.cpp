@@ -35,8 +35,8 @@ int pinned_node(const DofMap& d) {
 /// state (its driver reactions R).
 struct Settle {
   std::function<MacroH(double)> H;
-  std::function<void(LoadCaseResult&, const MacroH& R)> settled;
-  double steps_fraction = 0.1;  ///< its steps over the test's
+  std::function<bool(const MesoModel&)> reached;  ///< ends its ramp early (explicit route)
+  std::function<void(LoadCaseResult&, const MesoModel&)> settled;
 };
 
 /// Runs one macro path (after the settling step, if any: its own ramp and hold, so that the test
@@ -99,21 +99,23 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
         });
         settle_work = 0;  // Newton: the work of the settling path by the trapezoid below
       } else {
-        QuasiStaticOptions opt = name == "shear" ? spec.explicit_shear : spec.explicit_biaxial;
-        opt.steps = std::max(100, static_cast<int>(std::lround(settle->steps_fraction * opt.steps)));
+        // at the biaxial rays' rate (their ramp to max_strain), stopped at the target
+        QuasiStaticOptions opt = spec.explicit_biaxial;
         opt.records = 1;
         opt.yarn_net_predictor = true;
         opt.stop_when_dynamic = false;  // a hold follows: its end state is what matters
+        opt.end_ramp_when = settle->reached;
         const QuasiStaticReport rep = solve_quasistatic(*model, macro_path(settle->H), opt, {});
         settle_work = rep.driver_work + rep.affine_work - rep.kinetic;
         settle_damping = rep.damping_work;
         settle_steps = rep.steps;
       }
       const MacroH R = driver_reactions(*model);
+      const MacroH Hs = model->drivers(model->q()).topRows<3>();
       if (spec.method == VirtualTestMethod::newton)
-        settle_work = 0.5 * R.cwiseProduct(settle->H(1.0)).sum();  // a linear estimate
-      settle->settled(res, R);
-      R_old = R, H_old = settle->H(1.0);
+        settle_work = 0.5 * R.cwiseProduct(Hs).sum();  // a linear estimate
+      settle->settled(res, *model);
+      R_old = R, H_old = Hs;
       res.driver_work_mJ = settle_work;
     }
     if (spec.method == VirtualTestMethod::newton) {
@@ -255,6 +257,7 @@ nlohmann::json LoadCaseResult::to_json() const {
   j["factorization_s"] = factorization_s;
   j["solve_s"] = solve_s;
   if (name == "shear") {
+    j["pretension_strain"] = pretension_strain;
     j["pretension_T11_N"] = pretension_T11_N;
     j["pretension_T22_N"] = pretension_T22_N;
     j["shear_angle_reached_deg"] = gamma_rad.empty() ? 0.0 : gamma_rad.back() * 180 / M_PI;
@@ -326,8 +329,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.max_strain = v.at("max_strain");
   s.increments_biaxial = v.at("increments_biaxial");
   s.shear_max_rad = v.at("shear_max_deg").get<double>() * M_PI / 180;
-  s.shear_pretension = v.at("shear_pretension");
-  s.shear_settle_fraction = v.at("shear_settle_fraction");
+  s.shear_pretension_N_mm = v.at("shear_pretension_N_mm");
   s.increments_shear = v.at("increments_shear");
   s.method = v.at("method") == "newton" ? VirtualTestMethod::newton
                                         : VirtualTestMethod::explicit_quasistatic;
@@ -373,41 +375,50 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
   return r;
 }
 
-MacroH shear_path_H(const VirtualTestSpec& spec, double lambda) {
-  const double e = spec.shear_pretension;
+MacroH shear_path_H(const VirtualTestSpec& spec, double e, double lambda) {
   return (1 + e) * shear_H(lambda * spec.shear_max_rad) + e * MacroH::Identity();  // (1+e) F - I
 }
 
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress, const common::WorkSharing* sharing) {
-  const double stretch = 1 + spec.shear_pretension;
   // Per crossover cell p1 x p2, as the macro tables (FORMULATION.md §1): the periodic cell
   // holds (Lx / p_weft)(Ly / p_warp) of them.
   const double cells =
       mesh.cell_x_mm * mesh.cell_y_mm / (mesh.warp_spacing_mm * mesh.weft_spacing_mm);
-  auto H = [&spec](double lambda) { return shear_path_H(spec, lambda); };
+  double e = 0;  // the settled equibiaxial stretch, held during the shear
+  auto H = [&](double lambda) { return shear_path_H(spec, e, lambda); };
   auto record = [&](LoadCaseResult& r, const MacroH& R, const MacroH& h, double net_work) {
     // gamma from H: H(1,0) = (1 + e) sin(gamma/2); dH/dgamma = (1 + e) shear_dH.
-    const double g = 2 * std::asin(std::clamp(h(1, 0) / stretch, -1.0, 1.0));
+    const double g = 2 * std::asin(std::clamp(h(1, 0) / (1 + e), -1.0, 1.0));
     r.gamma_rad.push_back(g);
-    r.couple_reaction_Nmm.push_back(stretch * shear_couple(R, g) / cells);
+    r.couple_reaction_Nmm.push_back((1 + e) * shear_couple(R, g) / cells);
     r.couple_Nmm.push_back(r.couple_reaction_Nmm.back());
     r.net_work_mJ.push_back(net_work);
   };
-  // The settling step: equibiaxial stretch e from rest, held during the shear.
+  // The settling step: equibiaxial stretch from rest until the yarns carry the pretension (mean
+  // of the warp and weft tensions per unit width), at most max_strain; held during the shear.
+  auto tension_per_width = [&mesh](const MacroH& R) {
+    return 0.5 * (warp_tension_per_yarn(mesh, R) / mesh.warp_spacing_mm +
+                  weft_tension_per_yarn(mesh, R) / mesh.weft_spacing_mm);
+  };
   Settle settle;
-  settle.H = [e = spec.shear_pretension](double lambda) {
+  settle.H = [emax = spec.max_strain](double lambda) {
     MacroH h = MacroH::Zero();
-    h(0, 0) = h(1, 1) = lambda * e;
+    h(0, 0) = h(1, 1) = lambda * emax;
     return h;
   };
-  settle.settled = [&mesh](LoadCaseResult& r, const MacroH& R) {
+  settle.reached = [&, target = spec.shear_pretension_N_mm](const MesoModel& m) {
+    return tension_per_width(driver_reactions(m)) >= target;
+  };
+  settle.settled = [&](LoadCaseResult& r, const MesoModel& m) {
+    const MacroH R = driver_reactions(m);
     r.pretension_T11_N = warp_tension_per_yarn(mesh, R);
     r.pretension_T22_N = weft_tension_per_yarn(mesh, R);
+    e = m.drivers(m.q())(0, 0);
+    r.pretension_strain = e;
   };
-  settle.steps_fraction = spec.shear_settle_fraction;
   LoadCaseResult r = run_case(mesh, spec, "shear", H, record, spec.increments_shear, progress,
-                              sharing, spec.shear_pretension > 0 ? &settle : nullptr);
+                              sharing, spec.shear_pretension_N_mm > 0 ? &settle : nullptr);
   // The couple from the work put in since the settled state, net of the kinetic energy, by
   // differences across each state (centred inside, one-sided at the last): the power balance
   // C dgamma = dW over the steps between the states, where the reaction at one state would carry
@@ -591,9 +602,10 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
         << "the polar angle; " << clamped << " negative grid values set to 0. shear: "
         << shear->method << ", reached " << g.back() * 180 / M_PI << " deg of "
         << spec.shear_max_rad * 180 / M_PI << " deg, C from the work put in net of the kinetic "
-        << "energy; settling: equibiaxial strain " << spec.shear_pretension
-        << " held during the shear (tensions at the settled state " << shear->pretension_T11_N
-        << " / " << shear->pretension_T22_N << " N per yarn) (" << lifted
+        << "energy; settling: equibiaxial stretch to a mean yarn tension of "
+        << spec.shear_pretension_N_mm << " N/mm (reached at strain " << shear->pretension_strain
+        << ": " << shear->pretension_T11_N << " / " << shear->pretension_T22_N
+        << " N per warp / weft yarn), held during the shear (" << lifted
         << " points lifted to the running maximum); linear extrapolation above";
   if (shear->dynamic_records > 0)
     notes << "; NOT QUASI-STATIC at " << shear->dynamic_records << " of " << shear->record_quasi_static.size()

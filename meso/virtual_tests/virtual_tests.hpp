@@ -39,12 +39,12 @@ struct VirtualTestSpec {
   double max_strain = 0.02;       ///< engineering strain of the larger component at the ray end
   int increments_biaxial = 8;
   double shear_max_rad = 60 * M_PI / 180;
-  /// Settling step of the shear: an equibiaxial engineering strain e applied from rest (its own
-  /// ramp, shear_settle_fraction of the shear's steps, and hold) and held while the cell is sheared
-  /// (F_bar = (1 + e) F_shear), so that the crossovers carry a normal force as in a clamped
-  /// picture frame (0: none).
-  double shear_pretension = 0;
-  double shear_settle_fraction = 0.1;
+  /// Settling step of the shear: an equibiaxial stretch from rest (at the biaxial rays' rate, then
+  /// a hold) to the strain e where the mean yarn tension per unit width reaches
+  /// shear_pretension_N_mm (at most max_strain), held while the cell is sheared (F_bar = (1 + e)
+  /// F_shear), so that the crossovers carry a normal force as in a clamped picture frame [N/mm]
+  /// (0: none).
+  double shear_pretension_N_mm = 0;
   int increments_shear = 30;
   int grid_points = 11;           ///< tension table points per axis
   int shear_points = 31;
@@ -73,6 +73,7 @@ struct LoadCaseResult {
   std::vector<double> net_work_mJ, couple_reaction_Nmm;
   /// shear: yarn tensions at the end of the settling step [N per yarn].
   double pretension_T11_N = 0, pretension_T22_N = 0;
+  double pretension_strain = 0;  ///< shear: the settled equibiaxial engineering strain [-]
   std::string method;               ///< "explicit_quasistatic" or "newton"
   std::string mirror_of;            ///< the ray it mirrors (VirtualTestSpec::mirror_balanced)
   int dof = 0, increments = 0, newton_iterations = 0, cutbacks = 0;
@@ -108,8 +109,8 @@ using CaseProgress = std::function<void(const std::string& name, const Increment
 LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
                            const CaseProgress& progress = {},
                            const common::WorkSharing* sharing = nullptr);
-/// The shear's macro path from the settled state: picture-frame shear at the held stretch.
-MacroH shear_path_H(const VirtualTestSpec& spec, double lambda);
+/// The shear's macro path from the settled state: picture-frame shear at the held stretch 1 + e.
+MacroH shear_path_H(const VirtualTestSpec& spec, double e, double lambda);
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress = {},
                          const common::WorkSharing* sharing = nullptr);

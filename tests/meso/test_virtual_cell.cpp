@@ -147,6 +147,8 @@ TEST(VirtualCell, SharedStepsGiveTheSameCurveBitForBit) {
   spec.explicit_shear.records = 6;
   spec.explicit_shear.mass_update_interval = 300;
   spec.explicit_shear.stop_when_dynamic = false;
+  spec.explicit_shear.adaptive_rate = false;  // a short fixed ramp: what is shared, not its rate
+  spec.explicit_biaxial.steps = 1000;         // the settling step's ramp
   const LoadCaseResult alone = run_shear(c.cell.mesh, spec);
   common::WorkSharing sharing;
   std::thread server([&] { sharing.serve(); });

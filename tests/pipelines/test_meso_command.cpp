@@ -34,6 +34,17 @@ int run(const std::string& args, std::string& err_text) {
   err_text = ss.str();
   return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
 }
+/// The cell and contact of the paper's law with a fixed stiff penalty, the drive at a fixed rate
+/// and no settling step: its shear jams at 10-15 deg (the faceted surfaces cost pressures far
+/// above the yarn's transverse modulus), the case the failure and flag paths are tested on.
+void stiff_jamming_cell(nlohmann::json& j) {
+  j["material"] = {{"E1_MPa", 3.5e4}, {"transverse_law", "crushing"}, {"E_eps_MPa", 10},
+                   {"E0_crush_MPa", 3.5e4}, {"q", 1}, {"r", 2}, {"G_MPa", 5}, {"nu", 0}};
+  j.erase("element");
+  j["contact"] = {{"friction", 0.2}, {"penalty_N_mm3", 1e4}, {"stiffening_depth_thickness", 0}};
+  j["virtual_tests"]["explicit_adaptive_rate"] = false;
+  j["virtual_tests"]["shear_pretension_N_mm"] = 0;
+}
 std::string write_weave(const std::string& dir, const std::function<void(nlohmann::json&)>& edit) {
   std::ifstream in(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json");
   nlohmann::json w = nlohmann::json::parse(in);
@@ -70,8 +81,9 @@ TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
     j["virtual_tests"]["explicit_steps_biaxial"] = 1000;
     j["virtual_tests"]["increments_shear"] = 12;
     j["virtual_tests"]["explicit_steps_shear"] = 12000;
-    // The default stiff contact: the shear jams at 10-15 deg (see the schema's penalty_N_mm3),
-    // and the default explicit_shear_when_dynamic "stop" ends the case there.
+    // The shear jams at 10-15 deg, and the default explicit_shear_when_dynamic "stop" ends the
+    // case there.
+    stiff_jamming_cell(j);
   });
   std::string err;
   ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 3) << err;
@@ -98,7 +110,7 @@ TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
 }
 
 TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
-  // The same cell and contact as above, with explicit_shear_when_dynamic = "flag": the shear
+  // The same jamming cell as above, with explicit_shear_when_dynamic = "flag": the shear
   // goes on through the snap at 10-15 deg, summary.json marks those records and the table's
   // method says so.
   const std::string d = tmp_dir("flag");
@@ -109,6 +121,7 @@ TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
     j["virtual_tests"]["shear_max_deg"] = 24;
     j["virtual_tests"]["explicit_steps_shear"] = 4800;
     j["virtual_tests"]["explicit_shear_when_dynamic"] = "flag";
+    stiff_jamming_cell(j);
   });
   std::string err;
   ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 0) << err;
@@ -205,12 +218,8 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
   // default (through their potential) refuses them: checked after the two passes.
   scene["material"]["tension_interpolation"] = "bilinear";
   std::ofstream(d + "/scene.json") << scene.dump(1);
-  // A soft contact, with which the short shear ramp of the coarse cell completes (with the
-  // default stiff one it jams at 10-15 deg: see the schema's penalty_N_mm3).
-  const std::string weave = write_weave(d, [](nlohmann::json& j) {
-    j["contact"]["penalty_N_mm3"] = 30;
-    j["contact"]["ramp_gaps"] = 10;
-  });
+  // The shipped cell as it is (its contact sized by the yarn: the short shear ramp completes).
+  const std::string weave = write_weave(d, [](nlohmann::json&) {});
   const nlohmann::json p = {
       {"weave", weave},
       {"scene", d + "/scene.json"},
