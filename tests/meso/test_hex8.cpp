@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "meso/elements/hex8.hpp"
+#include "tests/meso/hex8_fixture.hpp"
 
 using namespace wovenform::meso;
 
@@ -62,17 +63,7 @@ TEST_P(Hex8Tangent, MatchesCentralDifferences) {
   const Nodes8 u1 = u_n + 0.03 * Nodes8::Random();
   Hex8Result r;
   hex8_evaluate(ref, set, mat, u_n, u1, r0.state.data(), true, r);
-  Mat24 K_fd;
-  const double h = 1e-6;
-  for (int c = 0; c < 24; ++c) {
-    Nodes8 up = u1, um = u1;
-    up(c % 3, c / 3) += h;
-    um(c % 3, c / 3) -= h;
-    Hex8Result rp, rm;
-    hex8_evaluate(ref, set, mat, u_n, up, r0.state.data(), false, rp);
-    hex8_evaluate(ref, set, mat, u_n, um, r0.state.data(), false, rm);
-    K_fd.col(c) = (rp.f - rm.f) / (2 * h);
-  }
+  const Mat24 K_fd = test::hex8_fd_tangent(ref, set, mat, u_n, u1, r0.state.data());
   const double rel = (r.K - K_fd).norm() / K_fd.norm();
   std::printf("[tangent %s/%s] |K - K_fd| / |K_fd| = %.2e, |K| = %.3e N/mm, asym %.2e\n",
               to_string(integration).c_str(), to_string(frame).c_str(), rel, K_fd.norm(),

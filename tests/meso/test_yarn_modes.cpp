@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "meso/elements/hex8.hpp"
+#include "tests/meso/hex8_fixture.hpp"
 
 using namespace wovenform::meso;
 
@@ -83,7 +84,9 @@ TEST(YarnModes, EachModeSeesItsOwnModulus) {
   c2(1, 1) = c2(2, 2) = 0.5 * std::log(0.8);
   Eigen::Matrix3d c3 = c2;
   c3(1, 1) += 0.5e-7, c3(2, 2) += 0.5e-7;
-  const double K = (detail::modes_stress<double>(p, c3)(1, 1) - detail::modes_stress<double>(p, c2)(1, 1)) / 1e-7;
+  const double K =
+      (detail::modes_stress<double>(p, c3)(1, 1) - detail::modes_stress<double>(p, c2)(1, 1)) /
+      1e-7;
   EXPECT_NEAR(K / (p.K_comp * std::pow(1 / 0.8, p.comp_exponent)), 1.0, 1e-5);
   Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   l(0, 1) = l(1, 0) = e;  // longitudinal shear
@@ -109,19 +112,10 @@ TEST_P(YarnModesElement, TangentMatchesCentralDifferences) {
   const Nodes8 u1 = u_n + 0.03 * Nodes8::Random();
   Hex8Result r;
   hex8_evaluate(ref, set, mat, u_n, u1, r0.state.data(), true, r);
-  Mat24 K_fd;
-  const double h = 1e-6;
-  for (int c = 0; c < 24; ++c) {
-    Nodes8 up = u1, um = u1;
-    up(c % 3, c / 3) += h;
-    um(c % 3, c / 3) -= h;
-    Hex8Result rp, rm;
-    hex8_evaluate(ref, set, mat, u_n, up, r0.state.data(), false, rp);
-    hex8_evaluate(ref, set, mat, u_n, um, r0.state.data(), false, rm);
-    K_fd.col(c) = (rp.f - rm.f) / (2 * h);
-  }
+  const Mat24 K_fd = test::hex8_fd_tangent(ref, set, mat, u_n, u1, r0.state.data());
   const double rel = (r.K - K_fd).norm() / K_fd.norm();
-  std::printf("[modes tangent %s] |K - K_fd| / |K_fd| = %.2e\n", to_string(GetParam()).c_str(), rel);
+  std::printf("[modes tangent %s] |K - K_fd| / |K_fd| = %.2e\n", to_string(GetParam()).c_str(),
+              rel);
   EXPECT_LT(rel, 1e-5);
   EXPECT_GT(r.f.norm(), 0.1);
 }
@@ -159,11 +153,14 @@ TEST_P(YarnModesElement, RigidRotationLeavesTheStressRotatedOnly) {
     const double err = (r.sigma[0] - R * sigma0 * R.transpose()).norm() / scale;
     const Eigen::Vector3d fib = R * Eigen::Vector3d::UnitX();
     const double err_fibre = std::abs(fib.dot(r.sigma[0] * fib) - sigma0(0, 0)) / scale;
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(r.sigma[0]).eigenvalues();
-    const Eigen::Vector3d ev0 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma0).eigenvalues();
-    std::printf("[modes rotation %s load=%d] |sigma - R sigma0 R^T| / scale = %.2e, fibre stress "
-                "error %.2e, principal stresses %.2e\n",
-                to_string(GetParam()).c_str(), load, err, err_fibre, (ev - ev0).norm() / scale);
+    const Eigen::Vector3d ev =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(r.sigma[0]).eigenvalues();
+    const Eigen::Vector3d ev0 =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma0).eigenvalues();
+    std::printf(
+        "[modes rotation %s load=%d] |sigma - R sigma0 R^T| / scale = %.2e, fibre stress "
+        "error %.2e, principal stresses %.2e\n",
+        to_string(GetParam()).c_str(), load, err, err_fibre, (ev - ev0).norm() / scale);
     EXPECT_LT(err_fibre, 1e-9);
     EXPECT_LT((ev - ev0).norm() / scale, 1e-9);
     if (load < 2)
@@ -224,11 +221,12 @@ TEST(YarnModes, ClosedCycleDoesNearlyNoWork) {
   crushing.E0_crush = 1.0e6;
   crushing.G12 = crushing.G13 = crushing.G23 = 0.7;
   const Cycle c800 = cycle(crushing, 800);
-  std::printf("[modes cycle] end stress %.2e / %.2e MPa (200 / 800 steps) of a %.2e MPa peak, net "
-              "work %.2e / %.2e mJ of %.3e mJ at mid-loop; crushing law: end stress %.2e MPa of "
-              "%.2e, net work %.2e mJ of %.3e mJ\n",
-              m200.end_stress, m800.end_stress, m800.peak_stress, m200.work, m800.work,
-              m800.stored_mid, c800.end_stress, c800.peak_stress, c800.work, c800.stored_mid);
+  std::printf(
+      "[modes cycle] end stress %.2e / %.2e MPa (200 / 800 steps) of a %.2e MPa peak, net "
+      "work %.2e / %.2e mJ of %.3e mJ at mid-loop; crushing law: end stress %.2e MPa of "
+      "%.2e, net work %.2e mJ of %.3e mJ\n",
+      m200.end_stress, m800.end_stress, m800.peak_stress, m200.work, m800.work, m800.stored_mid,
+      c800.end_stress, c800.peak_stress, c800.work, c800.stored_mid);
   EXPECT_LT(m800.end_stress, 0.03 * m800.peak_stress);
   EXPECT_LT(std::abs(m800.work), 3e-3 * m800.stored_mid);
   EXPECT_NEAR(m800.work, m200.work, 0.1 * std::abs(m200.work));  // not a step-size error

@@ -19,6 +19,7 @@
 #include "common/errors.hpp"
 #include "pipelines/compare/dataset.hpp"
 #include "pipelines/identify/identify.hpp"
+#include "jamming_cell.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -201,13 +202,13 @@ TEST(IdentifyCommand, InvertedBoundsAreBadInput) {
             2);
   EXPECT_NE(err.find("plain_glass.json"), std::string::npos) << err;
   EXPECT_NE(err.find("--bounds: 10:0.1 for /material/G_MPa"), std::string::npos) << err;
-  // Bounds that exclude the weave's value (G_MPa 5) are bad input too.
+  // Bounds that exclude the weave's value (G_MPa 0.1) are bad input too.
   EXPECT_EQ(
       run("identify " + plain_glass +
               " --data cao2008/pf_plain_normalized --fit G_MPa --bounds 10:20 -o " + d + "/out",
           err),
       2);
-  EXPECT_NE(err.find("excludes its value 5"), std::string::npos) << err;
+  EXPECT_NE(err.find("excludes its value 0.1"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(d + "/out"));
 }
 
@@ -239,12 +240,7 @@ TEST(IdentifyCommand, FirstEvaluationThatFailsExits3) {
     std::ifstream in(plain_glass);
     w = nlohmann::json::parse(in);
   }
-  w["material"] = {{"E1_MPa", 3.5e4}, {"transverse_law", "crushing"}, {"E_eps_MPa", 10},
-                   {"E0_crush_MPa", 3.5e4}, {"q", 1}, {"r", 2}, {"G_MPa", 5}, {"nu", 0}};
-  w.erase("element");
-  w["contact"] = {{"friction", 0.2}, {"penalty_N_mm3", 1e4}, {"stiffening_depth_thickness", 0}};
-  w["virtual_tests"]["explicit_adaptive_rate"] = false;
-  w["virtual_tests"]["shear_pretension_N_mm"] = 0;
+  wovenform::test::make_jamming_cell(w);
   const std::string jamming = d + "/jamming.json";
   std::ofstream(jamming) << w.dump(1);
   std::string err;

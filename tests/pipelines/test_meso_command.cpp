@@ -12,6 +12,8 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "jamming_cell.hpp"
 #include <unistd.h>
 
 namespace {
@@ -33,17 +35,6 @@ int run(const std::string& args, std::string& err_text) {
   ss << in.rdbuf();
   err_text = ss.str();
   return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-}
-/// The cell and contact of the paper's law with a fixed stiff penalty, the drive at a fixed rate
-/// and no settling step: its shear jams at 10-15 deg (the faceted surfaces cost pressures far
-/// above the yarn's transverse modulus), the case the failure and flag paths are tested on.
-void stiff_jamming_cell(nlohmann::json& j) {
-  j["material"] = {{"E1_MPa", 3.5e4}, {"transverse_law", "crushing"}, {"E_eps_MPa", 10},
-                   {"E0_crush_MPa", 3.5e4}, {"q", 1}, {"r", 2}, {"G_MPa", 5}, {"nu", 0}};
-  j.erase("element");
-  j["contact"] = {{"friction", 0.2}, {"penalty_N_mm3", 1e4}, {"stiffening_depth_thickness", 0}};
-  j["virtual_tests"]["explicit_adaptive_rate"] = false;
-  j["virtual_tests"]["shear_pretension_N_mm"] = 0;
 }
 std::string write_weave(const std::string& dir, const std::function<void(nlohmann::json&)>& edit) {
   std::ifstream in(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json");
@@ -83,7 +74,7 @@ TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
     j["virtual_tests"]["explicit_steps_shear"] = 12000;
     // The shear jams at 10-15 deg, and the default explicit_shear_when_dynamic "stop" ends the
     // case there.
-    stiff_jamming_cell(j);
+    wovenform::test::make_jamming_cell(j);
   });
   std::string err;
   ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 3) << err;
@@ -121,7 +112,7 @@ TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
     j["virtual_tests"]["shear_max_deg"] = 24;
     j["virtual_tests"]["explicit_steps_shear"] = 4800;
     j["virtual_tests"]["explicit_shear_when_dynamic"] = "flag";
-    stiff_jamming_cell(j);
+    wovenform::test::make_jamming_cell(j);
   });
   std::string err;
   ASSERT_EQ(run("meso " + w + " --density coarse -o " + d + "/out", err), 0) << err;
@@ -225,7 +216,7 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
       {"scene", d + "/scene.json"},
       {"density", "coarse"},
       {"virtual_tests",
-       {{"k_values", {0, "inf"}}, {"explicit_steps_biaxial", 1000}, {"increments_shear", 12},
+       {{"k_values", {0, "inf"}}, {"explicit_steps_biaxial", 4000}, {"increments_shear", 12},
         {"explicit_steps_shear", 12000}}},
       {"compare", {"cao2008/pf_plain_normalized"}}};
   std::ofstream(d + "/pipeline.json") << p.dump(1);
