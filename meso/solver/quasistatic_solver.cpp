@@ -143,8 +143,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   const int hold_steps = static_cast<int>(std::lround(opt.hold_fraction * opt.steps));
   // Adaptive rate: the ramp parameter tau advances by rate / steps per step (tau = n / steps at
   // rate 1), the rate quartered down to min_rate where the cell lags behind the drive (damping or
-  // kinetic energy above 30 % of their limits over the last control window) and raised again
-  // (x 1.25, at most 1) where it keeps up easily; at most max_steps_factor * steps ramp steps.
+  // kinetic energy above 15 % of their limits over the last control window) and raised again
+  // (x 1.25, at most 1) where it keeps up; at most max_steps_factor * steps ramp steps.
   const bool adaptive = opt.adaptive_rate;
   const int window = std::max(20, opt.steps / (8 * opt.records));  // an eighth of a record's
   const long ramp_budget = static_cast<long>(opt.max_steps_factor * opt.steps);
@@ -304,11 +304,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
         const bool lags = (opt.max_damping_share > 0 && d_share > 0.15 * opt.max_damping_share) ||
                           (opt.max_kinetic_share > 0 && lam > 0.05 &&
                            k_share > 0.15 * opt.max_kinetic_share);
-        const bool easy = d_share < 0.2 * opt.max_damping_share &&
-                          (lam <= 0.05 || k_share < 0.2 * opt.max_kinetic_share);
         const double old = rate;
-        if (lags) rate = std::max(opt.min_rate, 0.25 * rate);
-        else if (easy) rate = std::min(1.0, 1.25 * rate);
+        rate = lags ? std::max(opt.min_rate, 0.25 * rate) : std::min(1.0, 1.25 * rate);
         if (rate != old) trend_steps = opt.trend_fraction * opt.steps / rate;
         rep.min_rate = std::min(rep.min_rate, rate);
       }

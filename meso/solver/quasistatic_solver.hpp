@@ -57,10 +57,10 @@ struct QuasiStaticOptions {
   double max_kinetic_share = 0.05;
   bool stop_when_dynamic = true;
   /// Adaptive rate: the drive slows (x 1/4, down to min_rate of its rate) where the damping or the
-  /// kinetic energy over a control window (an eighth of a record's steps) passes 30 % of its limit
-  /// above (max_damping_share, max_kinetic_share), and speeds
-  /// up again where both stay below a fifth of it; the ramp may take up to max_steps_factor *
-  /// steps steps (then NumericalError). false: steps steps at a fixed rate.
+  /// kinetic energy over a control window (an eighth of a record's steps) passes 15 % of its limit
+  /// above (max_damping_share, max_kinetic_share), and speeds up again (x 1.25, at most to its
+  /// rate) where both stay below that; the ramp may take up to max_steps_factor * steps steps
+  /// (then NumericalError). false: steps steps at a fixed rate.
   bool adaptive_rate = false;
   /// Ends the ramp early (then the hold) at the first step after which it returns true, given the
   /// committed model (a load-controlled end: the settling step stops at a target tension).
