@@ -89,31 +89,19 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
   };
   try {
     if (settle) {
-      if (spec.method == VirtualTestMethod::newton) {
-        NewtonOptions opt = spec.newton;
-        opt.increments = 4;
-        opt.solver = LinearSolverKind::umfpack;
-        solve_newton(*model, macro_path(settle->H), opt, [&](const IncrementReport& r) {
-          res.newton_iterations += r.iterations;
-          if (!r.converged) ++res.cutbacks;
-        });
-        settle_work = 0;  // Newton: the work of the settling path by the trapezoid below
-      } else {
-        // at the biaxial rays' rate (their ramp to max_strain), stopped at the target
-        QuasiStaticOptions opt = spec.explicit_biaxial;
-        opt.records = 1;
-        opt.yarn_net_predictor = true;
-        opt.stop_when_dynamic = false;  // a hold follows: its end state is what matters
-        opt.end_ramp_when = settle->reached;
-        const QuasiStaticReport rep = solve_quasistatic(*model, macro_path(settle->H), opt, {});
-        settle_work = rep.driver_work + rep.affine_work - rep.kinetic;
-        settle_damping = rep.damping_work;
-        settle_steps = rep.steps;
-      }
+      // The explicit route only (virtual_tests_from_json refuses a settling step with Newton):
+      // at the biaxial rays' rate (their ramp to max_strain), its ramp ended at the target.
+      QuasiStaticOptions opt = spec.explicit_biaxial;
+      opt.records = 1;
+      opt.yarn_net_predictor = true;
+      opt.stop_when_dynamic = false;  // a hold follows: its end state is what matters
+      opt.end_ramp_when = settle->reached;
+      const QuasiStaticReport rep = solve_quasistatic(*model, macro_path(settle->H), opt, {});
+      settle_work = rep.driver_work + rep.affine_work - rep.kinetic;
+      settle_damping = rep.damping_work;
+      settle_steps = rep.steps;
       const MacroH R = driver_reactions(*model);
       const MacroH Hs = model->drivers(model->q()).topRows<3>();
-      if (spec.method == VirtualTestMethod::newton)
-        settle_work = 0.5 * R.cwiseProduct(Hs).sum();  // a linear estimate
       settle->settled(res, *model);
       R_old = R, H_old = Hs;
       res.driver_work_mJ = settle_work;
@@ -333,6 +321,11 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.increments_shear = v.at("increments_shear");
   s.method = v.at("method") == "newton" ? VirtualTestMethod::newton
                                         : VirtualTestMethod::explicit_quasistatic;
+  if (s.method == VirtualTestMethod::newton && s.shear_pretension_N_mm > 0)
+    throw common::InputError(file, "/virtual_tests/shear_pretension_N_mm",
+                             std::to_string(s.shear_pretension_N_mm),
+                             "0 with method \"newton\" (the settling step ends at its target "
+                             "tension on the explicit route only)");
   for (auto* o : {&s.explicit_biaxial, &s.explicit_shear}) {
     o->step_safety = v.at("explicit_step_safety");
     o->search_interval = v.at("contact_search_interval");

@@ -65,6 +65,17 @@ TEST(MesoCommand, NegativeFrictionIsBadInput) {
   EXPECT_NE(err.find("/contact/friction"), std::string::npos) << err;
 }
 
+TEST(MesoCommand, NewtonWithASettlingStepIsBadInput) {
+  // The settling step ends at its target tension on the explicit route only.
+  const std::string d = tmp_dir("newton_settle");
+  const std::string w =
+      write_weave(d, [](nlohmann::json& j) { j["virtual_tests"]["method"] = "newton"; });
+  std::string err;
+  EXPECT_EQ(run("meso " + w + " -o " + d + "/out", err), 2);
+  EXPECT_NE(err.find("/virtual_tests/shear_pretension_N_mm"), std::string::npos) << err;
+  EXPECT_NE(err.find("newton"), std::string::npos) << err;
+}
+
 TEST(MesoCommand, FailingLoadCaseExits3AndKeepsTheOthers) {
   const std::string d = tmp_dir("fail");
   const std::string w = write_weave(d, [](nlohmann::json& j) {
