@@ -36,9 +36,11 @@ std::string now_iso() {
 void write_case_csv(const std::string& path, const meso::LoadCaseResult& c) {
   std::ostringstream s;
   if (c.name == "shear") {
-    s << "gamma_rad,shear_angle_deg,C_Nmm\n";
+    // C_Nmm from the work net of kinetic energy; C_reaction_Nmm from the reactions at the state
+    s << "gamma_rad,shear_angle_deg,C_Nmm,C_reaction_Nmm\n";
     for (size_t i = 0; i < c.gamma_rad.size(); ++i)
-      s << c.gamma_rad[i] << ',' << c.gamma_rad[i] * 180 / M_PI << ',' << c.couple_Nmm[i] << '\n';
+      s << c.gamma_rad[i] << ',' << c.gamma_rad[i] * 180 / M_PI << ',' << c.couple_Nmm[i] << ','
+        << (i < c.couple_reaction_Nmm.size() ? c.couple_reaction_Nmm[i] : c.couple_Nmm[i]) << '\n';
   } else {
     s << "eps11,eps22,T11_N,T22_N\n";
     for (size_t i = 0; i < c.eps11.size(); ++i)

@@ -359,7 +359,6 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     }
   }
   rep.steps = ramp_end + hold_steps;
-  rep.ramp_steps = ramp_end;
   rep.driver_work = W;
   rep.affine_work = Waff;
   rep.mass_added /= mass_start;

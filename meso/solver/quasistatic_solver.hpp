@@ -88,7 +88,6 @@ struct QuasiStaticRecord {
 
 struct QuasiStaticReport {
   int steps = 0;
-  int ramp_steps = 0;           ///< steps of the ramp (steps at rate 1; more where it slowed)
   double min_rate = 1;          ///< the slowest rate of the drive over the ramp (adaptive rate)
   double mass_total = 0;        ///< fictitious mass on the active dofs [t, with dt = 1 s]
   double kinetic_to_internal_max = 0;  ///< over the recorded ramp states past 5 % of the load

@@ -368,9 +368,12 @@ LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, dou
   return r;
 }
 
+namespace {
+/// The shear's macro path from the settled state: picture-frame shear at the held stretch 1 + e.
 MacroH shear_path_H(const VirtualTestSpec& spec, double e, double lambda) {
   return (1 + e) * shear_H(lambda * spec.shear_max_rad) + e * MacroH::Identity();  // (1+e) F - I
 }
+}  // namespace
 
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress, const common::WorkSharing* sharing) {

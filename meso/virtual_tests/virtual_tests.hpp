@@ -109,8 +109,6 @@ using CaseProgress = std::function<void(const std::string& name, const Increment
 LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,
                            const CaseProgress& progress = {},
                            const common::WorkSharing* sharing = nullptr);
-/// The shear's macro path from the settled state: picture-frame shear at the held stretch 1 + e.
-MacroH shear_path_H(const VirtualTestSpec& spec, double e, double lambda);
 LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress = {},
                          const common::WorkSharing* sharing = nullptr);

@@ -1,5 +1,9 @@
 #pragma once
 /// Shared by the element tests: the tangent of hex8_evaluate by central differences of its force.
+#include <Eigen/Geometry>
+#include <array>
+#include <cmath>
+
 #include "meso/elements/hex8.hpp"
 
 namespace wovenform::meso::test {
@@ -19,6 +23,28 @@ inline Mat24 hex8_fd_tangent(const Hex8Reference& ref, const Hex8Settings& set,
     K.col(c) = (rp.f - rm.f) / (2 * h);
   }
   return K;
+}
+
+/// The element stretched by U from rest (one increment), then turned rigidly by 90 degrees about
+/// `axis` in 10 increments: x = R(t) U X. first: the result after the stretch; returns the end.
+inline Hex8Result hex8_stretch_then_rotate(const Hex8Reference& ref, const Hex8Settings& set,
+                                           const YarnParams& mat, const Eigen::Matrix3d& U,
+                                           const Eigen::Vector3d& axis, Hex8Result& first) {
+  auto affine = [&](const Eigen::Matrix3d& A) -> Nodes8 { return A * ref.X - ref.X; };
+  std::array<YarnPointState, 8> s{};
+  Hex8Result r;
+  Nodes8 u = affine(U);
+  hex8_evaluate(ref, set, mat, Nodes8::Zero(), u, s.data(), false, r);
+  first = r;
+  s = r.state;
+  for (int n = 1; n <= 10; ++n) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2 * n / 10, axis).toRotationMatrix();
+    const Nodes8 u1 = affine(R * U);
+    hex8_evaluate(ref, set, mat, u, u1, s.data(), false, r);
+    s = r.state;
+    u = u1;
+  }
+  return r;
 }
 
 }  // namespace wovenform::meso::test

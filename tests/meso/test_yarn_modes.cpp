@@ -135,19 +135,9 @@ TEST_P(YarnModesElement, RigidRotationLeavesTheStressRotatedOnly) {
     Eigen::Matrix3d U = Eigen::Matrix3d::Identity();
     if (load == 1) U(0, 0) = 1.01, U(1, 1) = 0.97, U(2, 2) = 0.97;
     if (load == 2) U(0, 0) = 1.01, U(1, 1) = 0.97, U(2, 2) = 1.005;
-    std::array<YarnPointState, 8> s{};
-    Hex8Result r;
-    Nodes8 u = affine(ref.X, U);
-    hex8_evaluate(ref, set, mat, Nodes8::Zero(), u, s.data(), false, r);
-    s = r.state;
-    const Eigen::Matrix3d sigma0 = r.sigma[0];
-    for (int n = 1; n <= 10; ++n) {
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2 * n / 10, axis).toRotationMatrix();
-      const Nodes8 u1 = affine(ref.X, R * U);
-      hex8_evaluate(ref, set, mat, u, u1, s.data(), false, r);
-      s = r.state;
-      u = u1;
-    }
+    Hex8Result first;
+    const Hex8Result r = test::hex8_stretch_then_rotate(ref, set, mat, U, axis, first);
+    const Eigen::Matrix3d sigma0 = first.sigma[0];
     const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 2, axis).toRotationMatrix();
     const double scale = load ? sigma0.norm() : 1.0;
     const double err = (r.sigma[0] - R * sigma0 * R.transpose()).norm() / scale;
