@@ -13,6 +13,7 @@
 #include "common/tension_potential.hpp"
 #include "meso/mesh/mesh_symmetry.hpp"
 #include "meso/solver/macro_loads.hpp"
+#include "meso/virtual_tests/ray_potential.hpp"
 
 namespace wovenform::meso {
 namespace {
@@ -494,22 +495,11 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
   return out;
 }
 
-namespace {
-/// Linear interpolation of y(x) on sorted samples, linear extrapolation at the ends.
-double interp(const std::vector<double>& x, const std::vector<double>& y, double v) {
-  if (x.size() == 1) return y[0];
-  size_t i = std::upper_bound(x.begin(), x.end(), v) - x.begin();
-  i = std::clamp<size_t>(i, 1, x.size() - 1);
-  const double t = (v - x[i - 1]) / (x[i] - x[i - 1]);
-  return y[i - 1] + t * (y[i] - y[i - 1]);
-}
-}  // namespace
-
 common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpec& spec,
                                        const std::vector<LoadCaseResult>& cases) {
   struct Ray {
     double theta;
-    std::vector<double> s, t11, t22;
+    std::vector<double> e1, e2, t11, t22;
   };
   std::vector<Ray> rays;
   const LoadCaseResult* shear = nullptr;
@@ -522,13 +512,7 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
     if (c.eps11.size() < 2) continue;  // nothing converged beyond the reference state
     Ray r;
     r.theta = std::isinf(c.k) ? M_PI / 2 : std::atan(c.k);
-    for (size_t i = 0; i < c.eps11.size(); ++i) {
-      const double rho = std::hypot(c.eps11[i], c.eps22[i]);
-      const double rho_sq = emax / std::max(std::cos(r.theta), std::sin(r.theta));
-      r.s.push_back(rho / rho_sq);
-      r.t11.push_back(c.t11_N[i]);
-      r.t22.push_back(c.t22_N[i]);
-    }
+    r.e1 = c.eps11, r.e2 = c.eps22, r.t11 = c.t11_N, r.t22 = c.t22_N;
     rays.push_back(std::move(r));
   }
   std::sort(rays.begin(), rays.end(), [](const Ray& a, const Ray& b) { return a.theta < b.theta; });
@@ -538,30 +522,28 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
         "strain quadrant; " + std::to_string(rays.size()) + " usable rays");
   if (!shear || shear->gamma_rad.size() < 3)
     throw common::NumericalError("meso tables: the shear case has fewer than 2 converged increments");
+  // The grid from one convex energy fitted to the rays' points (ray_potential.hpp): tables that
+  // are conservative and stable for any fabric, with the misfit to the rays stated.
+  std::vector<RayPoint> points;
+  for (const Ray& r : rays)
+    for (size_t i = 0; i < r.e1.size(); ++i) points.push_back({r.e1[i], r.e2[i], r.t11[i], r.t22[i]});
+  const RayPotential fit(points, emax, mesh.warp_spacing_mm, mesh.weft_spacing_mm);
   const int n = spec.grid_points;
   const double d = emax / (n - 1);
   std::vector<double> z11(n * n), z22(n * n);
-  int clamped = 0;
   for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) fit.tensions(i * d, j * d, z11[i * n + j], z22[i * n + j]);
+  // The energy's gradient grows with each strain (convex); the tension per yarn, that gradient
+  // times exp(-e), can fall by up to exp(d) - 1 (0.15 % a cell) where the stiffness vanishes.
+  // The tables must not fall with their own strain: the running maximum, its largest lift stated.
+  double lift = 0;
+  for (int i = 1; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      const double e1 = i * d, e2 = j * d;
-      double v11 = 0, v22 = 0;
-      if (i || j) {
-        const double th = std::atan2(e2, e1);
-        const double s = std::hypot(e1, e2) / (emax / std::max(std::cos(th), std::sin(th)));
-        size_t b = 1;
-        while (b + 1 < rays.size() && rays[b].theta < th) ++b;
-        const Ray &ra = rays[b - 1], &rb = rays[b];
-        const double w = std::clamp((th - ra.theta) / (rb.theta - ra.theta), 0.0, 1.0);
-        v11 = (1 - w) * interp(ra.s, ra.t11, s) + w * interp(rb.s, rb.t11, s);
-        v22 = (1 - w) * interp(ra.s, ra.t22, s) + w * interp(rb.s, rb.t22, s);
-      } else {
-        v11 = 0.5 * (rays[0].t11[0] + rays.back().t11[0]);
-        v22 = 0.5 * (rays[0].t22[0] + rays.back().t22[0]);
-      }
-      clamped += (v11 < 0) + (v22 < 0);
-      z11[i * n + j] = std::max(v11, 0.0);
-      z22[i * n + j] = std::max(v22, 0.0);
+      double& a = z11[i * n + j];
+      double& b = z22[j * n + i];
+      lift = std::max({lift, z11[(i - 1) * n + j] - a, z22[j * n + i - 1] - b});
+      a = std::max(a, z11[(i - 1) * n + j]);
+      b = std::max(b, z22[j * n + i - 1]);
     }
   // Below the rays (a yarn shorter than at rest, the other one stretched): linear extrapolation
   // with the slope of the first interval; the yarn slackens to 0 and then resists compression
@@ -593,9 +575,8 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
   });
   notes << "tension: " << rays.size() << " biaxial rays eps22 = k eps11 (" << n_mirrored
         << " of them the mirror images of rays 1 / k: the cell maps onto itself with warp and "
-        << "weft exchanged), grid interpolated "
-        << "linearly along the neighbouring rays at the same normalised radius, then linearly in "
-        << "the polar angle; " << clamped << " negative grid values set to 0. shear: "
+        << "weft exchanged); the grid from " << fit.text() << " (tensions lifted to their running "
+        << "maximum along their own strain by " << lift << " N at most). shear: "
         << shear->method << ", reached " << g.back() * 180 / M_PI << " deg of "
         << spec.shear_max_rad * 180 / M_PI << " deg, C from the work put in net of the kinetic "
         << "energy; settling: equibiaxial stretch to a mean yarn tension of "
