@@ -138,7 +138,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
             if (r.hold) {  // the held end state replaces the end of the ramp
               for (auto* v : {&res.eps11, &res.eps22, &res.t11_N, &res.t22_N, &res.gamma_rad,
                               &res.couple_Nmm, &res.net_work_mJ, &res.record_kinetic_share,
-                              &res.record_damping_share})
+                              &res.record_damping_share, &res.record_hourglass_share})
                 if (!v->empty()) v->pop_back();
               if (!res.record_quasi_static.empty()) res.record_quasi_static.pop_back();
               --res.increments;
@@ -149,6 +149,8 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
             take_state(r.load_factor, r.driver_work + r.affine_work - r.kinetic);
             res.record_kinetic_share.push_back(r.kinetic_share);
             res.record_damping_share.push_back(r.damping_share);
+            res.record_hourglass_share.push_back(
+                model->internal_energy() > 0 ? model->hourglass_energy() / model->internal_energy() : 0.0);
             res.record_quasi_static.push_back(r.quasi_static);
             // per step, more accurate than per record
             res.driver_work_mJ = settle_work + r.driver_work + r.affine_work;
@@ -203,6 +205,9 @@ nlohmann::json LoadCaseResult::to_json() const {
   j["hourglass_energy_mJ"] = hourglass_energy_mJ;
   j["hourglass_over_internal"] =
       internal_energy_mJ != 0 ? hourglass_energy_mJ / internal_energy_mJ : 0.0;
+  if (!record_hourglass_share.empty())
+    j["hourglass_over_internal_max"] =
+        *std::max_element(record_hourglass_share.begin(), record_hourglass_share.end());
   j["contact_energy_mJ"] = contact_energy_mJ;
   j["friction_dissipation_mJ"] = friction_dissipation_mJ;
   j["driver_work_mJ"] = driver_work_mJ;
@@ -235,6 +240,7 @@ nlohmann::json LoadCaseResult::to_json() const {
       }
       q["kinetic_to_stored"] = record_kinetic_share[i];
       q["damping_share"] = record_damping_share[i];
+      if (i < record_hourglass_share.size()) q["hourglass_over_internal"] = record_hourglass_share[i];
       q["quasi_static"] = static_cast<bool>(record_quasi_static[i]);
       recs.push_back(q);
     }

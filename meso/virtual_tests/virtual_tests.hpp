@@ -84,6 +84,7 @@ struct LoadCaseResult {
   /// explicit, per recorded state: kinetic/stored energy, damping work over the work put in
   /// since the previous record, quasi-static or not (QuasiStaticRecord)
   std::vector<double> record_kinetic_share, record_damping_share;
+  std::vector<double> record_hourglass_share;  ///< hourglass over internal energy at the record
   std::vector<bool> record_quasi_static;
   int dynamic_records = 0;
   double contact_search_s = 0;
