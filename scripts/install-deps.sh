@@ -2,14 +2,15 @@
 # Installs every build and run dependency of wovenform from Debian 12 packages.
 # Non-interactive and idempotent: packages already present are not touched.
 # Needs root (or sudo). Usage: scripts/install-deps.sh [--optional]
-#   --optional  also installs the peers used by studies (calculix-ccx, hdf5-tools)
+#   --optional  also installs hdf5-tools (h5dump, to read tables.h5 by hand). CalculiX (ccx) is
+#               core: the suite's peer test runs it.
 set -euo pipefail
 
 core=(build-essential cmake pkg-config
       libeigen3-dev libsuitesparse-dev libopenblas-dev
       libgmsh-dev gmsh libhdf5-dev nlohmann-json3-dev
       libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev calculix-ccx libnlopt-cxx-dev)
-optional=(calculix-ccx hdf5-tools)
+optional=(hdf5-tools)
 
 want=("${core[@]}")
 [[ "${1:-}" == "--optional" ]] && want+=("${optional[@]}")

@@ -1,6 +1,7 @@
 /// `wovenform compare`: writes compare.json and report.html; bad data exit 2 with the reason.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -106,6 +107,21 @@ TEST_F(CompareCommand, BadDataExitTwoWithTheReasonAndWriteNothing) {
   const auto unknown = run(base + "/tables.h5 --data cao2008/biaxial -o " + base + "/x");
   EXPECT_EQ(unknown.code, 2) << unknown.err;
   EXPECT_NE(unknown.err.find("cao2008/pf_plain_normalized"), std::string::npos) << unknown.err;
+}
+
+TEST_F(CompareCommand, ShippedPlainMesoTablesThroughTheMacroTestsInsideTheLabsSpread) {
+  // The tables the meso predicts for the plain glass cell (identified on two angles of the
+  // picture frames, Fig. 28) through the macro bias extension, against the normalized curves of
+  // Fig. 39 that no fit used, and the macro picture frame against Fig. 28.
+  const std::string out = base + "/out_meso_plain";
+  const auto r = run(common::data_dir() + "/tables/meso_plain_glass --simulate -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = common::parse_json_file(out + "/compare.json");
+  const double be = j["simulated_bias_extension_normalized"]["lab_spread"]["fraction_inside"];
+  const double pf = j["simulated_picture_frame"]["lab_spread"]["fraction_inside"];
+  std::printf("inside the labs' spread: bias extension (Fig. 39) %.3f, picture frame (Fig. 28) %.3f\n", be, pf);
+  EXPECT_GT(be, 0.8);
+  EXPECT_GT(pf, 0.9);
 }
 
 }  // namespace

@@ -86,17 +86,19 @@ TEST(MesoPrediction, PlainGlassShearInsideTheLabsBandOfCao2008Fig28) {
   EXPECT_LT(rms, std::log(1.3));
   std::printf(
       "[prediction] work %.4f mJ = stored %.4f + contact %.4f + friction %.4f (+ damping "
-      "%.4f, kinetic %.2e): balance error %.4f; hourglass %.4f of internal; %d of %zu "
+      "%.4f, kinetic %.2e): balance error %.4f; hourglass at most %.4f of internal; %d of %zu "
       "records dynamic; settled at strain %.5f (T %.3f / %.3f N per yarn); %d steps, "
       "slowest drive rate %.4f, %.1f s\n",
       r.driver_work_mJ, r.internal_energy_mJ, r.contact_energy_mJ, r.friction_dissipation_mJ,
       r.damping_work_mJ, r.kinetic_mJ, r.energy_balance_error(),
-      r.hourglass_energy_mJ / r.internal_energy_mJ, r.dynamic_records, r.record_quasi_static.size(),
+      *std::max_element(r.record_hourglass_share.begin(), r.record_hourglass_share.end()), r.dynamic_records, r.record_quasi_static.size(),
       r.pretension_strain, r.pretension_T11_N, r.pretension_T22_N, r.explicit_steps,
       r.drive_min_rate, r.wall_s);
   // the curve is a quasi-static one, with little hourglass energy
   EXPECT_EQ(r.dynamic_records, 0);
-  EXPECT_LT(r.hourglass_energy_mJ, 0.08 * r.internal_energy_mJ);
+  ASSERT_EQ(r.record_hourglass_share.size(), r.record_quasi_static.size());
+  for (std::size_t i = 0; i < r.record_hourglass_share.size(); ++i)
+    EXPECT_LT(r.record_hourglass_share[i], 0.05) << "hourglass over internal energy at record " << i;
   // measured 1.98 % on this machine (the damping of the drive); 2.5 % leaves room for the
   // round-off of another build
   EXPECT_LT(r.energy_balance_error(), 0.025);
