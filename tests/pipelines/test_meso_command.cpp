@@ -168,7 +168,7 @@ TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
 
 TEST(MesoCommand, ShippedWeavesValidateWithMaterialKeys) {
   // The same validation `meso` does: an unknown key or a wrong type would exit 2 here.
-  for (const char* name : {"plain_glass", "twill22_carbon"}) {
+  for (const char* name : {"plain_glass", "twill22_carbon", "twill22_glass"}) {
     const std::string d = tmp_dir(name);
     const std::string w = write_weave(d, [&](nlohmann::json& j) {
       std::ifstream in(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/" + name + ".json");
