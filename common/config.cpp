@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "common/errors.hpp"
+#include "common/json_text.hpp"
 
 namespace wovenform::common {
 
@@ -350,18 +349,28 @@ class Validator {
   const json& root_;
 };
 
-std::string read_file_or_throw(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file, expected a readable JSON file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+/// The parser's message without its "last read: '...'" token, which for an unterminated string
+/// is the whole rest of the file (a truncated weave was echoed in full).
+std::string parser_message(const std::string& what) {
+  std::string msg = what;
+  const auto col = msg.find("column ");
+  const auto colon = col == std::string::npos ? msg.find("] ") : msg.find(": ", col);
+  if (colon != std::string::npos) msg = msg.substr(colon + 2);
+  const std::string token = "; last read: '";
+  const auto t = msg.find(token);
+  if (t == std::string::npos) return msg;
+  // The token ends at the last "'; expected" (the parser's own suffix) or at the last quote.
+  const auto e = msg.rfind("'; expected ");
+  const auto end = e != std::string::npos && e >= t + token.size() ? e + 1 : msg.rfind('\'');
+  return msg.substr(0, t) +
+         (end != std::string::npos && end + 1 < msg.size() ? msg.substr(end + 1) : "");
 }
 
 }  // namespace
 
 json parse_json_file(const std::string& path) {
-  const std::string text = read_file_or_throw(path);
+  const std::string text = read_json_text(path);
+  check_json_limits(text, path);  // before the parser and every recursive pass after it
   // Duplicate keys would silently keep the last value: reject them, naming the JSON pointer.
   struct Frame {
     bool array = false;
@@ -407,23 +416,24 @@ json parse_json_file(const std::string& path) {
   try {
     return json::parse(text, on_event);
   } catch (const json::parse_error& e) {
-    // Line and column of the byte where the parser stopped (e.byte is 1-based).
-    std::size_t line = 1, column = 1;
+    // e.byte is 1-based: the byte where the parser stopped.
     const std::size_t stop = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    for (std::size_t i = 0; i < stop; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    std::string msg = e.what();
-    const auto col = msg.find("column ");
-    const auto colon = col == std::string::npos ? msg.find("] ") : msg.find(": ", col);
-    if (colon != std::string::npos) msg = msg.substr(colon + 2);
-    throw InputError(path + ": line " + std::to_string(line) + ", column " +
-                     std::to_string(column) + ": " + msg);
+    const TextPlace p = place_of(text, stop);
+    throw InputError(path + ": line " + std::to_string(p.line) + ", column " +
+                     std::to_string(p.column) + ": " + parser_message(e.what()) + "; " +
+                     excerpt_at(text, stop));
+  } catch (const json::exception& e) {
+    // A number beyond the range of a double ("number overflow parsing '1e400'"): the parser
+    // gives no position, the number's first occurrence is the place.
+    std::string msg = parser_message(e.what());
+    const auto q = msg.find('\''), q2 = q == std::string::npos ? q : msg.find('\'', q + 1);
+    const std::size_t at =
+        q2 == std::string::npos ? std::string::npos : text.find(msg.substr(q + 1, q2 - q - 1));
+    if (at == std::string::npos) throw InputError(path + ": " + msg + ", expected valid JSON");
+    const TextPlace p = place_of(text, at);
+    throw InputError(path + ": line " + std::to_string(p.line) + ", column " +
+                     std::to_string(p.column) + ": " + msg +
+                     ", expected a number within the range of a double; " + excerpt_at(text, at));
   }
 }
 

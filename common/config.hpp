@@ -14,16 +14,19 @@
 
 namespace wovenform::common {
 
-/// Parses the file (InputError "FILE: line L, column C: <parser message>" on malformed JSON or a
-/// missing file), validates it against the schema file, fills defaults from the schema, returns
-/// the result.
+/// Parses the file (parse_json_file: InputError "FILE: line L, column C: <parser message>" on
+/// malformed JSON or a missing file), validates it against the schema file, fills defaults from the
+/// schema, returns the result.
 nlohmann::json load_validated(const std::string& path, const std::string& schema_path);
 
 /// Same on an already-parsed document; `file` is only used in messages.
 nlohmann::json validate(const nlohmann::json& doc, const nlohmann::json& schema,
                         const std::string& file);
 
-/// Parses a JSON file; InputError "FILE: line L, column C: message" when malformed or unreadable.
+/// Parses a JSON file: every JSON input of wovenform comes through here. Size and nesting are
+/// checked on the raw text first (common/json_text.hpp); InputError "FILE: line L, column C:
+/// message; near \"...\" <-- here" (a short quote, never the rest of the file) when malformed,
+/// too deep, too large or unreadable; a key twice in one object is an error naming its pointer.
 nlohmann::json parse_json_file(const std::string& path);
 
 /// WOVENFORM_SOURCE_DIR "/data/schemas", or $WOVENFORM_DATA_DIR/schemas when that is set.
