@@ -7,6 +7,7 @@
 
 #include "pipelines/commands.hpp"
 #include "pipelines/compare/dataset.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "pipelines/compare/report.hpp"
 #include "pipelines/compare/simulated_tests.hpp"
@@ -37,6 +38,7 @@ void add_compare_command(CLI::App& app, const GlobalOptions& global) {
     if (opt->data.empty() && !opt->simulate && !opt->speed_study)
       throw common::InputError("compare: give --data DATASET, --simulate or --speed-study");
     const auto tables = compare::read_tables_any(opt->tables);
+    const common::DirectoryLock lock(opt->out);  // one run per directory (a second one exits 2)
     std::vector<compare::ReportSection> sections;
     nlohmann::json extra = nlohmann::json::object();
     auto add = [&](const compare::ExtraOutputs& e) {

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "common/atomic_file.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
 #include "meso/geometry/weave_spec.hpp"
@@ -32,7 +33,7 @@ void add_mesh_command(CLI::App& app, const GlobalOptions& global) {
     const auto cell = wm::mesh_cell(spec, opt->weave);
     const auto& [geometry, mesh, checks] = cell;
     const double mesh_s = common::seconds_since(t0);
-    std::filesystem::create_directories(opt->out);
+    const common::DirectoryLock lock(opt->out);  // one run per directory (a second one exits 2)
     // The checks of the issue; a cell that fails them is reported in cell.json, never written.
     const bool ok = checks.min_scaled_jacobian > 0.2 && checks.min_gap_mm >= 0 &&
                     checks.max_volume_error < 0.01 && checks.periodic_complete;

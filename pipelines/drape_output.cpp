@@ -4,13 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <unordered_map>
 
 #include "common/atomic_file.hpp"
+#include "common/config.hpp"
 #include "common/csv.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "common/png_image.hpp"
 #include "common/stopwatch.hpp"
@@ -214,11 +215,14 @@ DrapeFormComparison compare_with_form(const SceneDrape& d, const std::string& fo
              fg = common::column_as_double(t, "shear_angle_deg", path);
   if (fx.empty()) throw InputError(path + ": no elements");
   double h_form = 0;
-  if (std::ifstream in(form_dir + "/summary.json"); in) {
+  // The form run's element size, if its summary says it (an unreadable one only loses that),
+  // read like every JSON input: a hostile summary.json must not reach the parser unchecked.
+  if (fs::exists(form_dir + "/summary.json")) {
     try {
-      const json s = json::parse(in);
-      h_form = s.value("element_size_mm", 0.0);
-    } catch (const json::exception&) {
+      const json s = common::parse_json_file(form_dir + "/summary.json");
+      const auto h = s.find("element_size_mm");
+      if (h != s.end() && h->is_number()) h_form = h->get<double>();
+    } catch (const InputError&) {
     }
   }
   DrapeFormComparison c;
@@ -305,7 +309,7 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
                                   : lock > 0 ? "shear curve: first angle where dC/dgamma reaches "
                                                "10 times its smallest value (0-40 deg)"
                                              : "none found in the shear curve up to 80 deg";
-  fs::create_directories(out_dir);
+  const common::DirectoryLock dir_lock(out_dir);  // one run per directory (a second one exits 2)
   for (const char* f :
        {"summary.json", "elements.csv", "result.xdmf", "result.h5", "shear_angle.png",
         "locking_exceedance.png", "drape_vs_form.json", "drape_vs_form.png", "report.html"})

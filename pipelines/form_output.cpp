@@ -9,6 +9,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/csv.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "macro/post/wrinkle.hpp"
 #include "pipelines/field_picture.hpp"
@@ -226,18 +227,21 @@ void FormWriter::fail(const std::string& diagnosis) {
   common::write_text_atomic(dir_ + "/summary.json", s.dump(2) + "\n");
 }
 
+macro::ExplicitSolver form_solver(const macro::Scene& scene) {
+  // the model checks (a tool inside the blank, degenerate elements) name the scene file
+  try {
+    return macro::ExplicitSolver(scene.model, scene.solver);
+  } catch (const common::InputError& e) {
+    throw common::InputError(scene.file + ": " + e.what());
+  }
+}
+
 json run_form(const std::string& scene_path, const std::string& out_dir, int threads, bool quiet) {
   macro::Scene scene = macro::load_scene(scene_path);
   if (threads > 0) scene.solver.threads = threads;
-  // the model checks (a tool inside the blank, degenerate elements) name the scene file
-  auto make_solver = [&] {
-    try {
-      return macro::ExplicitSolver(scene.model, scene.solver);
-    } catch (const common::InputError& e) {
-      throw common::InputError(scene_path + ": " + e.what());
-    }
-  };
-  macro::ExplicitSolver solver = make_solver();
+  macro::ExplicitSolver solver = form_solver(scene);
+  // One run per directory (a second one exits 2): two writers would mix their files.
+  const common::DirectoryLock lock(out_dir);
   FormWriter writer(scene, solver, out_dir, quiet);
   try {
     const macro::RunSummary run = solver.run(writer);

@@ -46,6 +46,11 @@ class FormWriter : public macro::SolverObserver {
   std::vector<double> pf_gamma_deg_, pf_fnorm_;
 };
 
+/// The solver of a loaded scene (its model checks: a tool inside the blank, degenerate
+/// elements), InputError naming the scene file: with macro::load_scene, all `form` does with
+/// its input before the first step.
+macro::ExplicitSolver form_solver(const macro::Scene& scene);
+
 /// The `form` command's work, for `run` and tests: returns the summary. Throws like the solver.
 nlohmann::json run_form(const std::string& scene_path, const std::string& out_dir, int threads, bool quiet);
 

@@ -18,6 +18,7 @@
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
 #include "common/csv.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
 #include "common/table1d.hpp"
@@ -527,7 +528,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
     throw common::InputError(weave_path, "/mesh", "a cell that fails the mesh checks",
                              "a valid cell (run `wovenform mesh` for cell.json)");
-  std::filesystem::create_directories(out_dir);
+  const common::DirectoryLock lock(out_dir);  // one run per directory (a second one exits 2)
 
   if (!o.quiet) {
     std::printf(
