@@ -5,26 +5,43 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
 #include "common/table_file.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/mesh/cell_mesh.hpp"
 #include "meso/virtual_tests/virtual_tests.hpp"
+#include "pipelines/meso_case_store.hpp"
 
 namespace wovenform::pipelines {
-namespace {
-nlohmann::json weave_document(const std::string& path, const MesoRunOptions& o) {
-  nlohmann::json doc =
-      common::load_validated(path, common::schema_dir() + "/weave.schema.json");
+nlohmann::json meso_weave_document(const std::string& path, const MesoRunOptions& o) {
+  if (o.overrides.empty())
+    return common::load_validated(path, common::schema_dir() + "/weave.schema.json");
+  // The overrides are validated with the weave: applied after, a wrong type reached the
+  // reader as an uncaught type error (exit 1).
+  const nlohmann::json schema =
+      common::parse_json_file(common::schema_dir() + "/weave.schema.json");
+  nlohmann::json raw = common::parse_json_file(path);
+  // Not an object (or its virtual_tests not one): the weave's own error, without the overrides.
+  if (!raw.is_object() || (raw.contains("virtual_tests") && !raw["virtual_tests"].is_object()))
+    return common::validate(raw, schema, path);
+  if (!o.overrides.is_object())
+    throw common::InputError(path, "/virtual_tests",
+                             "overrides " + o.overrides.dump().substr(0, 40),
+                             "an object of virtual_tests keys");
   for (auto it = o.overrides.begin(); it != o.overrides.end(); ++it)
-    doc["virtual_tests"][it.key()] = it.value();
-  return doc;
+    raw["virtual_tests"][it.key()] = it.value();
+  return common::validate(raw, schema,
+                          path + " (with the overrides " + o.overrides.dump().substr(0, 80) + ")");
 }
+
+namespace {
 
 std::string now_iso() {
   const std::time_t t = std::time(nullptr);
@@ -52,32 +69,45 @@ void write_case_csv(const std::string& path, const meso::LoadCaseResult& c) {
 
 std::string meso_input_hash(const std::string& weave_path, const MesoRunOptions& o) {
   nlohmann::json key;
-  key["weave"] = weave_document(weave_path, o);
+  key["weave"] = meso_weave_document(weave_path, o);
   key["weave"].erase("description");
   key["weave"].erase("source");
   key["density"] = o.density;
   key["version"] = WOVENFORM_VERSION;
-  const std::string s = key.dump();
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : s) h = (h ^ ch) * 1099511628211ull;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return input_hash(key);
+}
+
+MesoInputs load_meso_inputs(const std::string& weave_path, const MesoRunOptions& o) {
+  namespace wm = wovenform::meso;
+  MesoInputs in;
+  in.doc = meso_weave_document(weave_path, o);
+  in.weave = wm::with_density(wm::weave_from_json(in.doc, weave_path), o.density);
+  in.spec = wm::virtual_tests_from_json(in.doc, weave_path);
+  return in;
 }
 
 nlohmann::json run_meso(const std::string& weave_path, const std::string& out_dir,
                         const MesoRunOptions& o) {
   namespace wm = wovenform::meso;
   const auto t0 = common::Clock::now();
-  const nlohmann::json doc = weave_document(weave_path, o);
-  const wm::WeaveSpec weave = wm::with_density(wm::weave_from_json(doc, weave_path), o.density);
-  const wm::VirtualTestSpec spec = wm::virtual_tests_from_json(doc, weave_path);
+  const MesoInputs in = load_meso_inputs(weave_path, o);
+  const nlohmann::json& doc = in.doc;
+  const wm::WeaveSpec& weave = in.weave;
+  const wm::VirtualTestSpec& spec = in.spec;
   const wm::CellResult cell = wm::mesh_cell(weave, weave_path);
   const double mesh_s =
       common::seconds_since(t0);
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
     throw common::InputError(weave_path, "/mesh", "a cell that fails the mesh checks",
                              "a valid cell (run `wovenform mesh` for cell.json)");
+  // One run per directory: a second one would write the same files and cases under it.
+  const common::DirectoryLock lock(out_dir);
+  // What marks a finished run (summary.json, tables.h5) goes first: a run killed from here on
+  // must not leave the previous run's marks beside its own half-written files.
+  for (const char* mark : {"summary.json", "tables.h5", "tables_partial.h5"})
+    std::filesystem::remove(out_dir + "/" + mark);
+  for (const char* dir : {"tables_csv", "tables_partial_csv"})
+    std::filesystem::remove_all(out_dir + "/" + dir);
   std::filesystem::create_directories(out_dir + "/cases");
   if (!o.quiet)
     std::cout << "meso: " << weave.name << " (" << o.density << "): " << cell.checks.nodes
@@ -85,9 +115,34 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
               << spec.k_values.size() << " biaxial rays + shear on " << o.threads
               << " threads\n" << std::flush;
   std::mutex io;
+  // Finished cases of an earlier run into this directory with the same inputs are reused; each
+  // case computed now is kept as soon as it ends.
+  const MesoCaseStore store(out_dir + "/cases", doc, o.density);
+  std::set<std::string> reused;
+  wm::CaseReuse reuse;
+  reuse.find = [&](const std::string& name, double k) {
+    std::string note;
+    auto r = store.find(name, k, &note);
+    if (r) reused.insert(name);
+    if (!o.quiet && (r || !note.empty())) {
+      const std::string line =
+          r ? "reused: finished by an earlier run with the same inputs (" + store.path(name) + ")"
+            : "computed again: " + note;
+      std::printf("  %-14s %s\n", name.c_str(), line.c_str());
+    }
+    return r;
+  };
+  reuse.finished = [&](const wm::LoadCaseResult& r) {
+    store.keep(r);
+    if (o.quiet) return;
+    std::lock_guard<std::mutex> guard(io);
+    std::printf("  %-14s finished in %.1f s, kept in %s\n", r.name.c_str(), r.wall_s,
+                store.path(r.name).c_str());
+    std::fflush(stdout);
+  };
   auto progress = [&](const std::string& name, const wm::IncrementReport& r) {
     if (o.quiet) return;
-    std::lock_guard<std::mutex> lock(io);
+    std::lock_guard<std::mutex> guard(io);
     if (r.iterations > 0 || !r.converged)  // Newton
       std::printf("  %-14s increment %3d  load %.3f  %2d iterations  %6.1f s%s\n", name.c_str(),
                   r.increment, r.load_factor, r.iterations, r.wall_s,
@@ -97,7 +152,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
                   r.load_factor, r.wall_s);
     std::fflush(stdout);
   };
-  const auto cases = wm::run_virtual_tests(cell.mesh, spec, o.threads, progress);
+  const auto cases = wm::run_virtual_tests(cell.mesh, spec, o.threads, progress, reuse);
   if (!o.quiet)
     for (const auto& c : cases)
       if (!c.mirror_of.empty())
@@ -129,14 +184,21 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   std::vector<std::string> failed;
   int increments = 0, iterations = 0;
   double max_pen = 0;
+  int n_reused = 0;
   for (const auto& c : cases) {
-    summary["load_cases"].push_back(c.to_json());
+    // A mirror costs nothing either way; it is reused when the ray it mirrors is.
+    const bool was_reused = reused.count(c.mirror_of.empty() ? c.name : c.mirror_of) > 0;
+    n_reused += was_reused && c.mirror_of.empty();
+    nlohmann::json cj = c.to_json();
+    cj["reused"] = was_reused;
+    summary["load_cases"].push_back(std::move(cj));
     if (!c.ok) failed.push_back(c.name + ": " + c.diagnosis);
     increments += c.increments;
     iterations += c.newton_iterations;
     max_pen = std::max(max_pen, c.max_penetration_mm);
     write_case_csv(out_dir + "/cases/" + c.name + ".csv", c);
   }
+  summary["cases_reused"] = n_reused;  // computed cases taken from an earlier run
   summary["increments"] = increments;
   summary["newton_iterations"] = iterations;
   summary["largest_penetration_mm"] = max_pen;
@@ -185,8 +247,9 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
       common::seconds_since(t0);
   common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");
   if (!o.quiet)
-    std::cout << "meso: " << cases.size() << " load cases, " << failed.size() << " failed, "
-              << summary["wall_time_s"].get<double>() << " s -> " << out_dir << "\n";
+    std::cout << "meso: " << cases.size() << " load cases (" << n_reused << " reused), "
+              << failed.size() << " failed, " << summary["wall_time_s"].get<double>() << " s -> "
+              << out_dir << "\n";
   if (!failed.empty() || !table_error.empty()) {
     std::string msg = "meso: ";
     for (const auto& f : failed) msg += "load case " + f + "; ";

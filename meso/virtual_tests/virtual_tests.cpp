@@ -179,6 +179,8 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
 }
 }  // namespace
 
+std::string biaxial_case_name(double k) { return k_name(k); }
+
 double LoadCaseResult::energy_balance_error() const {
   const double stored = internal_energy_mJ + contact_energy_mJ + friction_dissipation_mJ;
   return std::abs(driver_work_mJ - stored) / std::max(std::abs(driver_work_mJ), 1e-300);
@@ -446,7 +448,8 @@ LoadCaseResult mirrored(const LoadCaseResult& src, double k) {
 }  // namespace
 
 std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
-                                              int threads, const CaseProgress& progress) {
+                                              int threads, const CaseProgress& progress,
+                                              const CaseReuse& reuse) {
   const int nk = static_cast<int>(spec.k_values.size());
   std::vector<LoadCaseResult> out(nk + 1);
   std::vector<std::string> input_error(nk + 1);
@@ -460,9 +463,19 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
       for (int j = 0; j < nk; ++j)
         if (std::abs(spec.k_values[j] - m) <= 1e-12 * std::max(1.0, m)) source[i] = j;
     }
-  std::vector<int> todo = {nk};  // the shear case is the longest: start it first
+  // Cases finished in an earlier run with the same inputs are taken, not computed.
+  auto take_finished = [&](int idx) {
+    if (!reuse.find) return false;
+    const double k = idx == nk ? 0.0 : spec.k_values[idx];
+    auto r = reuse.find(idx == nk ? "shear" : k_name(k), k);
+    if (r) out[idx] = std::move(*r);
+    return r.has_value();
+  };
+  std::vector<int> todo;
+  if (!take_finished(nk)) todo.push_back(nk);  // the shear case is the longest: start it first
   for (int i = 0; i < nk; ++i)
-    if (source[i] < 0) todo.push_back(i);
+    if (source[i] < 0 && !take_finished(i)) todo.push_back(i);
+  std::vector<std::string> keep_error(nk + 1);
   common::WorkSharing sharing;
   const int nt = std::max(threads, 1);
   std::atomic<int> next{0}, left{0};
@@ -474,6 +487,14 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
       try {
         out[idx] = idx == nk ? run_shear(mesh, spec, progress, &sharing)
                              : run_biaxial(mesh, spec, spec.k_values[idx], progress, &sharing);
+        // Kept at once: a run killed while the other cases go on has it for its rerun.
+        if (out[idx].ok && reuse.finished) {
+          try {
+            reuse.finished(out[idx]);
+          } catch (const std::exception& e) {  // no exception may leave the parallel region
+            keep_error[idx] = e.what();
+          }
+        }
       } catch (const common::InputError& e) {
         input_error[idx] = e.what();
       } catch (const std::exception& e) {
@@ -489,6 +510,8 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
   }
   for (const auto& e : input_error)
     if (!e.empty()) throw common::InputError(e);
+  for (const auto& e : keep_error)
+    if (!e.empty()) throw std::runtime_error(e);
   for (int i = 0; i < nk; ++i)
     if (source[i] >= 0) out[i] = mirrored(out[source[i]], spec.k_values[i]);
   return out;

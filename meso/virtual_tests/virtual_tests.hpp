@@ -10,7 +10,9 @@
 ///  newton: incremental Newton with contact re-search after every converged increment and
 ///    cut-backs; the curve ends where Newton stops.
 /// Either way the shear table extends the last converged angle linearly (stated in provenance).
+#include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -113,13 +115,27 @@ LoadCaseResult run_shear(const HexMesh& mesh, const VirtualTestSpec& spec,
                          const CaseProgress& progress = {},
                          const common::WorkSharing* sharing = nullptr);
 
+/// The name of the ray k's case: "biaxial_k0.25", "biaxial_kinf" (the shear's is "shear").
+std::string biaxial_case_name(double k);
+
+/// Finished cases kept between runs (pipelines/meso_case_store.hpp): `find` gives a case
+/// finished before with the same inputs (by its name and, for a ray, its k), or nothing, and
+/// then it is not computed; `finished` is given each case computed with ok = true as soon as
+/// it ends, on the thread that computed it (so a run killed later keeps it).
+struct CaseReuse {
+  std::function<std::optional<LoadCaseResult>(const std::string& name, double k)> find;
+  std::function<void(const LoadCaseResult&)> finished;
+};
+
 /// All cases (biaxial rays then shear), `threads` at a time (independent models), the shear
 /// first (the longest); a thread that finds no case left lends itself to the cases still
 /// running (their explicit steps split their element and contact loops; the same results on
 /// any number of threads). The rays k > 1 of a cell that is its own warp-weft mirror image are
-/// mirrored from 1 / k (costs zero, mirror_of set) when spec.mirror_balanced.
+/// mirrored from 1 / k (costs zero, mirror_of set) when spec.mirror_balanced; the cases that
+/// `reuse.find` gives are taken as they are.
 std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
-                                              int threads, const CaseProgress& progress = {});
+                                              int threads, const CaseProgress& progress = {},
+                                              const CaseReuse& reuse = {});
 
 /// Tension tables on a uniform grid [0, ln(1 + max_strain)]^2 from the rays: a grid point at
 /// polar angle theta and radius rho is interpolated along the two neighbouring rays at the
