@@ -5,9 +5,11 @@
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
+#include "common/directory_lock.hpp"
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
 #include "common/table_file.hpp"
+#include "pipelines/compare/dataset.hpp"
 #include "pipelines/compare/report.hpp"
 #include "pipelines/form_output.hpp"
 #include "pipelines/meso_output.hpp"
@@ -15,20 +17,59 @@
 namespace wovenform::pipelines {
 namespace fs = std::filesystem;
 
+namespace {
+MesoRunOptions meso_options(const nlohmann::json& p, int threads) {
+  MesoRunOptions mo;
+  mo.density = p["density"];
+  mo.threads = threads > 0 ? threads : 2;
+  mo.quiet = true;
+  mo.overrides = p["virtual_tests"];
+  return mo;
+}
+}  // namespace
+
+PipelineInputs load_pipeline(const std::string& pipeline_path) {
+  PipelineInputs in;
+  in.doc = common::load_validated(pipeline_path, common::schema_dir() + "/pipeline.schema.json");
+  const nlohmann::json& p = in.doc;
+  const fs::path base = fs::absolute(pipeline_path).parent_path();
+  auto resolve = [&](const std::string& s) { return (base / s).lexically_normal().string(); };
+  in.weave = resolve(p["weave"]);
+  in.scene = resolve(p["scene"]);
+  for (const auto& [key, path] : {std::pair{"/weave", in.weave}, std::pair{"/scene", in.scene}})
+    if (std::error_code ec; !fs::is_regular_file(path, ec))
+      throw common::InputError(pipeline_path, key, path, "an existing file");
+  try {
+    (void)meso_weave_document(in.weave, meso_options(p, 0));  // the weave with the overrides
+  } catch (const common::InputError& e) {
+    if (p["virtual_tests"].empty()) throw;
+    // the overrides are the pipeline's: its file is the one to edit
+    throw common::InputError(pipeline_path +
+                             ": its /virtual_tests overrides on the weave: " + e.what());
+  }
+  (void)common::load_validated(in.scene, common::schema_dir() + "/scene.schema.json");
+  for (std::size_t i = 0; i < p["compare"].size(); ++i) {
+    const std::string name = p["compare"][i];
+    try {
+      (void)compare::load_dataset(name);
+    } catch (const common::InputError& e) {
+      throw common::InputError(pipeline_path, "/compare/" + std::to_string(i), "\"" + name + "\"",
+                               std::string("a dataset name or CSV file (") + e.what() + ")");
+    }
+  }
+  return in;
+}
+
 nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string& out_dir,
                             int threads, bool quiet) {
   using common::Clock;
   using common::seconds_since;
   const auto t0 = Clock::now();
-  const nlohmann::json p =
-      common::load_validated(pipeline_path, common::schema_dir() + "/pipeline.schema.json");
-  const fs::path base = fs::absolute(pipeline_path).parent_path();
-  auto resolve = [&](const std::string& s) { return (base / s).lexically_normal().string(); };
-  const std::string weave = resolve(p["weave"]), scene = resolve(p["scene"]);
-  for (const auto& [key, path] : {std::pair{"/weave", weave}, std::pair{"/scene", scene}})
-    if (!fs::exists(path))
-      throw common::InputError(pipeline_path, key, path, "an existing file");
-  fs::create_directories(out_dir);
+  const PipelineInputs in = load_pipeline(pipeline_path);
+  const nlohmann::json& p = in.doc;
+  const std::string &weave = in.weave, &scene = in.scene;
+  const common::DirectoryLock lock(out_dir);       // one run per directory (a second one exits 2)
+  fs::remove(fs::path(out_dir) / "summary.json");  // the mark of a finished run goes first
   nlohmann::json summary;
   summary["input"] = pipeline_path;
   summary["stages"] = nlohmann::json::array();
@@ -39,11 +80,7 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
 
   // 1. tables, cached by the hash of the weave input.
   auto t = Clock::now();
-  MesoRunOptions mo;
-  mo.density = p["density"];
-  mo.threads = threads > 0 ? threads : 2;
-  mo.quiet = true;
-  mo.overrides = p["virtual_tests"];
+  const MesoRunOptions mo = meso_options(p, threads);
   const std::string hash = meso_input_hash(weave, mo);
   const fs::path cache =
       fs::absolute(fs::path(out_dir)).parent_path() / p["cache_dir"].get<std::string>() / hash;

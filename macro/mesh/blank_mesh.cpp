@@ -74,6 +74,15 @@ FabricMesh mesh_rectangle(const BlankSpec& s) {
     jmin = std::min(jmin, b);
     jmax = std::max(jmax, b);
   }
+  // The lattice cells to visit, before any is made: a tiny element size (or a huge blank) would
+  // otherwise allocate until the machine gives out, or overflow the cell index.
+  const double cells = (imax - imin + 2) * (jmax - jmin + 2);
+  if (!(cells <= max_blank_cells))
+    throw InputError("blank: element_size_mm = " + to_string_g(s.element_size_mm) + " on " +
+                     to_string_g(W) + " x " + to_string_g(L) + " mm gives about " +
+                     to_string_g(cells) + " lattice cells, expected at most " +
+                     to_string_g(max_blank_cells) + " (an element size of at least " +
+                     to_string_g(h * std::sqrt(cells / max_blank_cells)) + " mm)");
   std::map<std::pair<long, long>, int> ids;
   const double key_scale = 1e6 / h;
   auto node_id = [&](P2 p) {

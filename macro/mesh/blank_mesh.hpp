@@ -21,6 +21,10 @@ struct FabricMesh {
   std::size_t elements() const { return quads.size() + tris.size(); }
 };
 
+/// Most lattice cells a blank may have: 100 times the 1.5 mm square box (10 000 elements, the
+/// largest run measured), far past what this solver runs in a day.
+inline constexpr double max_blank_cells = 4e6;
+
 struct BlankSpec {
   double width_mm = 100;       ///< along x
   double length_mm = 100;      ///< along y

@@ -25,13 +25,19 @@ Vec3 unit_axis(const json& j, const std::string& file, const std::string& where)
   return (1.0 / n) * v;
 }
 
+/// Whether p exists; a name the file system refuses (too long, say) does not, and throws nothing.
+bool exists_quietly(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec) && !ec;
+}
+
 std::string resolve(const std::string& name, const std::string& scene_file) {
   const fs::path p(name);
   if (p.is_absolute()) return name;
   const fs::path rel = fs::path(scene_file).parent_path() / p;
-  if (fs::exists(rel)) return rel.string();
+  if (exists_quietly(rel)) return rel.string();
   const fs::path shipped = fs::path(common::data_dir()) / "tables" / p;
-  if (fs::exists(shipped)) return shipped.string();
+  if (exists_quietly(shipped)) return shipped.string();
   return rel.string();
 }
 
@@ -52,7 +58,7 @@ WovenMaterial load_material(const json& m, const std::string& file) {
   const bool inline_t = m.contains("tension"), inline_s = m.contains("shear");
   if (!inline_t || !inline_s) {
     const std::string path = resolve(m.at("tables").get<std::string>(), file);
-    if (!fs::exists(path))
+    if (!exists_quietly(path))
       throw InputError(file, "/material/tables", "\"" + m.at("tables").get<std::string>() + "\"",
                        "a tables.h5 file or a CSV table directory (looked for " + path + ")");
     mat.tables = fs::is_directory(path) ? common::read_tables_csv(path) : common::read_tables_h5(path);

@@ -166,7 +166,7 @@ Dataset load_dataset(const std::string& name_or_path, const std::string& experim
     d.x_uncertainty = entry->x_uncertainty;
     d.y_uncertainty = entry->y_uncertainty;
     d.notes = entry->notes;
-  } else if (std::filesystem::is_regular_file(name_or_path)) {
+  } else if (std::error_code ec; std::filesystem::is_regular_file(name_or_path, ec)) {
     d.name = name_or_path;
     d.file = name_or_path;
     d.title = "user data " + name_or_path;
