@@ -87,8 +87,13 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
   const std::string tables = (cache / "tables.h5").string();
   bool reused = false;
   if (fs::exists(tables) && fs::exists(cache / "summary.json")) {
-    const auto s = common::parse_json_file((cache / "summary.json").string());
-    reused = s.value("status", "") == "ok" && s.value("input_hash", "") == hash;
+    try {
+      const auto s = common::parse_json_file((cache / "summary.json").string());
+      reused = s.is_object() && s.value("status", "") == "ok" && s.value("input_hash", "") == hash;
+    } catch (const common::InputError&) {
+      // a damaged summary (a power cut after its rename) only means the tables are computed again
+    } catch (const nlohmann::json::exception&) {  // a status or hash that is not a string
+    }
   }
   if (!reused) run_meso(weave, cache.string(), mo);  // throws (exit 3) if a case fails
   stage("tables", (reused ? "reused " : "computed ") + tables, seconds_since(t));
