@@ -27,6 +27,8 @@
 #include "pipelines/meso_output.hpp"
 #include "pipelines/run_pipeline.hpp"
 
+#include "scratch_files.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -36,19 +38,8 @@ constexpr std::uint64_t seed = 20261218;
 /// input loads in about 0.1 s).
 constexpr double slow_case_s = 5.0;
 
-std::string tmp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("wovenform_fuzz_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string tmp_dir(const std::string& name) { return wovenform::test::scratch_dir("wovenform_fuzz", name); }
+std::string read(const std::string& path) { return wovenform::test::read_file(path); }
 void write(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
 }

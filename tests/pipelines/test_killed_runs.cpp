@@ -26,26 +26,15 @@
 #include "common/table_file.hpp"
 #include "meso/virtual_tests/load_case_record.hpp"
 
+#include "scratch_files.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-std::string tmp_dir(const std::string& name) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d =
-      fs::temp_directory_path() / ("wovenform_test_killed_" + name + "_" +
-                                   (info ? info->name() : "x") + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string tmp_dir(const std::string& name) { return wovenform::test::scratch_dir("wovenform_test_killed", name); }
+std::string read(const std::string& path) { return wovenform::test::read_file(path); }
 
 /// The binary started with `args`, its stdout and stderr into `log`.
 pid_t start(const std::vector<std::string>& args, const std::string& log) {

@@ -215,10 +215,10 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
   }
   scene["process"]["frame_mm"] = 100;
   scene["mesh"]["element_size_mm"] = 20;
-  // Two rays (k = 0, inf) keep this test short; their tables are far from a potential (the
-  // potential nearest to them is a saddle at rest), so the scene takes them as given. The
-  // default (through their potential) refuses them: checked after the two passes.
-  scene["material"]["tension_interpolation"] = "bilinear";
+  // Two rays (k = 0, inf) keep this test short. Read point by point, their tables were far
+  // from a potential (the potential nearest to them a saddle at rest) and the scene had to take
+  // them as given; from the convex fit of the rays they are stable, and the scene takes them
+  // through their potential (the default).
   std::ofstream(d + "/scene.json") << scene.dump(1);
   // The shipped cell as it is (its contact sized by the yarn: the short shear ramp completes).
   const std::string weave = write_weave(d, [](nlohmann::json&) {});
@@ -245,7 +245,10 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
     const fs::path tables = cached[0] / "tables.h5";
     ASSERT_TRUE(fs::exists(tables));
     std::ifstream in((cached[0] / "summary.json").string());
-    EXPECT_EQ(nlohmann::json::parse(in)["status"], "ok");
+    const nlohmann::json meso = nlohmann::json::parse(in);
+    EXPECT_EQ(meso["status"], "ok");
+    EXPECT_EQ(meso["key_results"]["tension_potential"].get<std::string>().find("NOT USABLE"), std::string::npos)
+        << meso["key_results"]["tension_potential"];
     if (pass == 0) stamp = fs::last_write_time(tables);
     else EXPECT_EQ(fs::last_write_time(tables), stamp);  // reused, not recomputed
     std::ifstream sin(out + "/summary.json");
@@ -253,8 +256,4 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
     EXPECT_EQ(s["tables_reused"].get<bool>(), pass == 1);
     EXPECT_TRUE(fs::exists(out + "/compare/compare.json"));
   }
-  scene["material"].erase("tension_interpolation");
-  std::ofstream(d + "/scene.json") << scene.dump(1);
-  EXPECT_EQ(run("run " + d + "/pipeline.json -o " + d + "/out2", err), 2) << err;
-  EXPECT_NE(err.find("not stable at rest"), std::string::npos) << err;
 }
