@@ -526,11 +526,7 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
 
 common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpec& spec,
                                        const std::vector<LoadCaseResult>& cases) {
-  struct Ray {
-    double theta;
-    std::vector<double> e1, e2, t11, t22;
-  };
-  std::vector<Ray> rays;
+  std::vector<const LoadCaseResult*> rays;
   const LoadCaseResult* shear = nullptr;
   const double emax = std::log1p(spec.max_strain);
   for (const auto& c : cases) {
@@ -538,14 +534,11 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
       shear = &c;
       continue;
     }
-    if (c.eps11.size() < 2) continue;  // nothing converged beyond the reference state
-    Ray r;
-    r.theta = std::isinf(c.k) ? M_PI / 2 : std::atan(c.k);
-    r.e1 = c.eps11, r.e2 = c.eps22, r.t11 = c.t11_N, r.t22 = c.t22_N;
-    rays.push_back(std::move(r));
+    if (c.eps11.size() >= 2) rays.push_back(&c);  // else nothing converged beyond the reference state
   }
-  std::sort(rays.begin(), rays.end(), [](const Ray& a, const Ray& b) { return a.theta < b.theta; });
-  if (rays.size() < 2 || rays.front().theta != 0.0 || rays.back().theta != M_PI / 2)
+  auto theta = [](const LoadCaseResult* c) { return std::isinf(c->k) ? M_PI / 2 : std::atan(c->k); };
+  std::sort(rays.begin(), rays.end(), [&](auto* a, auto* b) { return theta(a) < theta(b); });
+  if (rays.size() < 2 || theta(rays.front()) != 0.0 || theta(rays.back()) != M_PI / 2)
     throw common::NumericalError(
         "meso tables: the rays k = 0 and k = inf must both have converged increments to span the "
         "strain quadrant; " + std::to_string(rays.size()) + " usable rays");
@@ -554,8 +547,9 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
   // The grid from one convex energy fitted to the rays' points (ray_potential.hpp): tables that
   // are conservative and stable for any fabric, with the misfit to the rays stated.
   std::vector<RayPoint> points;
-  for (const Ray& r : rays)
-    for (size_t i = 0; i < r.e1.size(); ++i) points.push_back({r.e1[i], r.e2[i], r.t11[i], r.t22[i]});
+  for (const LoadCaseResult* r : rays)
+    for (size_t i = 0; i < r->eps11.size(); ++i)
+      points.push_back({r->eps11[i], r->eps22[i], r->t11_N[i], r->t22_N[i]});
   const RayPotential fit(points, emax, mesh.warp_spacing_mm, mesh.weft_spacing_mm);
   const int n = spec.grid_points;
   const double d = emax / (n - 1);
