@@ -97,11 +97,17 @@ void check_volume_gradient() {
   if (!(d < 1e-13)) throw std::logic_error("hex8: closed-form volume gradient off the definition");
 }
 
+/// The modes' history at n+1 (physical control).
+struct HourglassUpdate {
+  Eigen::Matrix<double, 3, 4> q = Eigen::Matrix<double, 3, 4>::Zero(), f = q;
+  double work = 0;
+};
+
 /// The kernel, templated on the scalar of u_{n+1}.
 template <class T>
 void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams& mat,
             const Nodes8& u_n, const M38<T>& u1, const YarnPointState* s_n, M38<T>& f,
-            std::array<YarnUpdate<T>, 8>& upd, double& e_hg, double& dW) {
+            std::array<YarnUpdate<T>, 8>& upd, HourglassUpdate& hg, double& e_hg, double& dW) {
   const Nodes8 x_n = ref.X + u_n;
   const M38<T> x1 = ref.X.cast<T>() + u1;
   const M38<T> du = u1 - u_n.cast<T>();
@@ -121,9 +127,26 @@ void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams&
     const M3<T> F1 = x1 * ref.B0.transpose().cast<T>();
     upd[0] = yarn_update<T>(mat, set.frame, ref.E0, F_n, F1, L, s_n[0]);
     f = upd[0].sigma * g1;  // f_a = sigma . dV/dx_a
-    // Corotational hourglass: q_alpha = (R^T x - X) gamma_alpha, E = k/2 sum |q|^2.
     const double E_hg = set.hourglass_modulus >= 0 ? set.hourglass_modulus : 1e-3 * mat.E1;
-    if (E_hg > 0) {
+    if (set.hourglass == HourglassControl::physical) {
+      // q(j, alpha) = e_j^0 . (R^T x - X) gamma_alpha; Q_{n+1} = Q_n + K (q_{n+1} - q_n) with K
+      // from the tangent at the converged state; f = R E0 Q gamma^T.
+      const M3<T> R = detail::polar_rotation<T>(F1);
+      const Eigen::Matrix<T, 3, 4> q = ref.E0.transpose().cast<T>() *
+                                       (R.transpose() * x1 - ref.X.cast<T>()) * ref.gamma.cast<T>();
+      const auto K = physical_hourglass_stiffness(ref, yarn_tangent_moduli(mat, s_n[0].eps_k));
+      Eigen::Matrix<T, 3, 4> Q = s_n[0].hg_f.cast<T>();
+      for (int a = 0; a < 4; ++a) Q.col(a) += K[a].cast<T>() * (q.col(a) - s_n[0].hg_q.col(a).cast<T>());
+      f += R * ref.E0.cast<T>() * Q * ref.gamma.transpose().cast<T>();
+      for (int i = 0; i < 3; ++i)
+        for (int a = 0; a < 4; ++a) {
+          hg.q(i, a) = scalar_value(q(i, a));
+          hg.f(i, a) = scalar_value(Q(i, a));
+        }
+      hg.work = s_n[0].hg_work + 0.5 * ((s_n[0].hg_f + hg.f).cwiseProduct(hg.q - s_n[0].hg_q)).sum();
+      e_hg = hg.work;
+    } else if (E_hg > 0) {
+      // Corotational hourglass: q_alpha = (R^T x - X) gamma_alpha, E = k/2 sum |q|^2.
       const double k = E_hg * ref.hourglass_stiffness;
       const M3<T> R = detail::polar_rotation<T>(F1);
       const Eigen::Matrix<T, 3, 4> q =
@@ -169,7 +192,8 @@ Eigen::Matrix3d value3(const M3<T>& A) {
 }
 
 template <class T>
-void store(const std::array<YarnUpdate<T>, 8>& upd, int npts, Hex8Result& out) {
+void store(const std::array<YarnUpdate<T>, 8>& upd, const HourglassUpdate& hg, int npts,
+           Hex8Result& out) {
   for (int p = 0; p < npts; ++p) {
     out.state[p].sigma_k = value3(upd[p].sigma_k);
     out.state[p].eps_k = value3(upd[p].eps_k);
@@ -177,8 +201,58 @@ void store(const std::array<YarnUpdate<T>, 8>& upd, int npts, Hex8Result& out) {
     out.sigma[p] = value3(upd[p].sigma);
     out.frame[p] = value3(upd[p].frame);
   }
+  out.state[0].hg_q = hg.q;
+  out.state[0].hg_f = hg.f;
+  out.state[0].hg_work = hg.work;
 }
 }  // namespace
+
+std::array<Eigen::Matrix3d, 4> physical_hourglass_stiffness(const Hex8Reference& ref,
+                                                            const YarnModuli& m) {
+  // Mode alpha's displacement q e_j h_alpha has the gradient e_j (x) sum_k c_k grad xi_k, with
+  // c_k the monomials of d h_alpha / d xi_k: orthogonal over the element, mean square 1/3
+  // (1/9 for xi eta zeta). The bending modes (alpha < 3 and material axis j nearest a variable
+  // of alpha) keep their normal strain only: their shear is parasitic (a quadratic field would
+  // cancel it).
+  static constexpr int vars[4][3] = {{0, 1, -1}, {1, 2, -1}, {2, 0, -1}, {0, 1, 2}};
+  auto bilinear = [&](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+    const Eigen::Vector3d an = a.diagonal(), bn = b.diagonal();
+    return an.dot(m.Cn * bn) +
+           4 * (m.G(0) * a(1, 2) * b(1, 2) + m.G(1) * a(0, 2) * b(0, 2) + m.G(2) * a(0, 1) * b(0, 1));
+  };
+  std::array<Eigen::Matrix3d, 4> K;
+  for (int a = 0; a < 4; ++a) {
+    K[a].setZero();
+    const double mean_square = a < 3 ? 1.0 / 3.0 : 1.0 / 9.0;
+    for (int v = 0; v < 3 && vars[a][v] >= 0; ++v) {
+      const Eigen::Vector3d g = ref.G_mat.col(vars[a][v]);
+      std::array<Eigen::Matrix3d, 3> eps;
+      for (int j = 0; j < 3; ++j) {
+        const int nat = ref.natural_axis[j];
+        const bool bending = a < 3 && (nat == vars[a][0] || nat == vars[a][1]);
+        eps[j].setZero();
+        if (bending) {
+          eps[j](j, j) = g(j);
+        } else {
+          eps[j].row(j) += 0.5 * g.transpose();
+          eps[j].col(j) += 0.5 * g;
+        }
+      }
+      for (int j = 0; j < 3; ++j)
+        for (int l = 0; l < 3; ++l) K[a](j, l) += ref.volume * mean_square * bilinear(eps[j], eps[l]);
+    }
+  }
+  return K;
+}
+
+HourglassControl hourglass_control_from_string(const std::string& name) {
+  if (name == "stiffness") return HourglassControl::stiffness;
+  if (name == "physical") return HourglassControl::physical;
+  throw common::InputError("hex8", "hourglass", "\"" + name + "\"", "\"stiffness\" or \"physical\"");
+}
+std::string to_string(HourglassControl control) {
+  return control == HourglassControl::physical ? "physical" : "stiffness";
+}
 
 HexIntegration hex_integration_from_string(const std::string& name) {
   if (name == "uniform_strain") return HexIntegration::uniform_strain;
@@ -229,6 +303,22 @@ Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
   const Eigen::Matrix<double, 8, 4> Gam = ref.gamma;
   ref.gamma = (Gam - ref.B0.transpose() * (X * Gam)) / 8.0;
   ref.hourglass_stiffness = g.squaredNorm() / ref.volume;
+  // Centre gradients of the natural coordinates in the material axes, and which natural
+  // direction each material axis follows (greedy on the direction cosines).
+  {
+    const double centre[3] = {0, 0, 0};
+    const Eigen::Matrix3d J0 = X * shape_gradients(centre).transpose();
+    ref.G_mat = ref.E0.transpose() * J0.inverse().transpose();
+    Eigen::Matrix3d cosines;
+    for (int k = 0; k < 3; ++k) cosines.col(k) = ref.G_mat.col(k).cwiseAbs() / ref.G_mat.col(k).norm();
+    for (int n = 0; n < 3; ++n) {
+      Eigen::Index j, k;
+      cosines.maxCoeff(&j, &k);
+      ref.natural_axis[j] = static_cast<int>(k);
+      cosines.row(j).setConstant(-1);
+      cosines.col(k).setConstant(-1);
+    }
+  }
   return ref;
 }
 
@@ -242,22 +332,24 @@ void hex8_evaluate(const Hex8Reference& ref, const Hex8Settings& settings, const
       for (int i = 0; i < 3; ++i) u1(i, a) = AD(u_np1(i, a), 24, 3 * a + i);
     M38<AD> f;
     std::array<YarnUpdate<AD>, 8> upd;
-    kernel<AD>(ref, settings, mat, u_n, u1, state_n, f, upd, out.hourglass_energy,
+    HourglassUpdate hg;
+    kernel<AD>(ref, settings, mat, u_n, u1, state_n, f, upd, hg, out.hourglass_energy,
                out.work_increment);
     for (int a = 0; a < 8; ++a)
       for (int i = 0; i < 3; ++i) {
         out.f(3 * a + i) = f(i, a).value();
         out.K.row(3 * a + i) = f(i, a).derivatives().transpose();
       }
-    store(upd, npts, out);
+    store(upd, hg, npts, out);
   } else {
     M38<double> f;
     std::array<YarnUpdate<double>, 8> upd;
-    kernel<double>(ref, settings, mat, u_n, u_np1, state_n, f, upd, out.hourglass_energy,
+    HourglassUpdate hg;
+    kernel<double>(ref, settings, mat, u_n, u_np1, state_n, f, upd, hg, out.hourglass_energy,
                    out.work_increment);
     for (int a = 0; a < 8; ++a)
       for (int i = 0; i < 3; ++i) out.f(3 * a + i) = f(i, a);
-    store(upd, npts, out);
+    store(upd, hg, npts, out);
   }
 }
 

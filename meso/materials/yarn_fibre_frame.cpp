@@ -38,6 +38,22 @@ void YarnParams::validate() const {
   require(det > 0, "nu12/nu13/nu23", det, "a positive definite orthotropic stiffness");
 }
 
+YarnModuli yarn_tangent_moduli(const YarnParams& p, const Eigen::Matrix3d& e) {
+  YarnModuli m;
+  m.G = Eigen::Vector3d(p.G23, p.G13, p.G12);
+  if (p.transverse == TransverseLaw::modes) {
+    // d p / d eA of modes_stress: K, or K exp(-n eA) while compacted
+    const double eA = e(1, 1) + e(2, 2);
+    const double K =
+        p.comp_exponent > 0 && eA < 0 ? p.K_comp * std::exp(-p.comp_exponent * eA) : p.K_comp;
+    m.Cn << p.E1, 0, 0, 0, K + p.G23, K - p.G23, 0, K - p.G23, K + p.G23;
+    return m;
+  }
+  m.Cn = detail::normal_stiffness<double>(p, detail::crushing_modulus<double>(p, e(0, 0), e(1, 1)),
+                                          detail::crushing_modulus<double>(p, e(0, 0), e(2, 2)));
+  return m;
+}
+
 double modes_energy(const YarnParams& p, const Eigen::Matrix3d& e) {
   const double eA = e(1, 1) + e(2, 2), n = p.comp_exponent;
   const double phi = n > 0 && eA < 0 ? p.K_comp * (eA / n + (std::exp(-n * eA) - 1) / (n * n))

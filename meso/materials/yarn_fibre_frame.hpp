@@ -52,7 +52,21 @@ struct YarnPointState {
   Eigen::Matrix3d sigma_k = Eigen::Matrix3d::Zero();  ///< stress in the frame components [MPa]
   Eigen::Matrix3d eps_k = Eigen::Matrix3d::Zero();    ///< cumulated frame strain (3.8) [-]
   Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();    ///< Jaumann rotation (unused otherwise)
+  /// Physical hourglass control of the one-point element (meso/elements/hex8.hpp), held at its
+  /// point: the modes' amplitudes in the material axes [mm], their generalized forces [N] and the
+  /// work done on them [mJ]. Zero under the other controls.
+  Eigen::Matrix<double, 3, 4> hg_q = Eigen::Matrix<double, 3, 4>::Zero();
+  Eigen::Matrix<double, 3, 4> hg_f = Eigen::Matrix<double, 3, 4>::Zero();
+  double hg_work = 0;
 };
+
+/// Tangent moduli of the law at the frame strain e (frame components): the normal block Cn
+/// (d s_ii / d e_jj, 3x3) and the shear moduli G = (G23, G13, G12), s_ij = 2 G e_ij.
+struct YarnModuli {
+  Eigen::Matrix3d Cn;
+  Eigen::Vector3d G;
+};
+YarnModuli yarn_tangent_moduli(const YarnParams& p, const Eigen::Matrix3d& e);
 
 /// Result of one update, in scalar T.
 template <class T>

@@ -292,6 +292,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   const auto& el = w.at("element");
   s.hex.integration = hex_integration_from_string(el.at("integration"));
   s.hex.hourglass_modulus = el.at("hourglass_ratio").get<double>() * s.material.E1;
+  s.hex.hourglass = hourglass_control_from_string(el.at("hourglass"));
   const auto& c = w.at("contact");
   s.contact.friction = c.at("friction");
   const double t_min = std::min(w.at("warp").at("thickness_mm").get<double>(),
