@@ -209,38 +209,42 @@ void store(const std::array<YarnUpdate<T>, 8>& upd, const HourglassUpdate& hg, i
 
 std::array<Eigen::Matrix3d, 4> physical_hourglass_stiffness(const Hex8Reference& ref,
                                                             const YarnModuli& m) {
-  // Mode alpha's displacement q e_j h_alpha has the gradient e_j (x) sum_k c_k grad xi_k, with
-  // c_k the monomials of d h_alpha / d xi_k: orthogonal over the element, mean square 1/3
-  // (1/9 for xi eta zeta). The bending modes (alpha < 3 and material axis j nearest a variable
-  // of alpha) keep their normal strain only: their shear is parasitic (a quadratic field would
-  // cancel it).
+  // Mode alpha's displacement q e_j h_alpha has the gradient e_j (x) sum_k c_k g_k (g_k = grad
+  // xi_k in the material axes), with c_k the monomials of d h_alpha / d xi_k: orthogonal over the
+  // element, mean square 1/3 (1/9 for xi eta zeta). The bending modes (alpha < 3 and material
+  // axis j nearest a variable of alpha) keep their normal strain e_jj only: their shear is
+  // parasitic (a quadratic field would cancel it). With S = V <c^2> sum_k g_k g_k^T, the energy
+  // (1/2) int eps : C : eps gives
+  //   K(j, l) = (Cn(j, l) + [j and l not bending] G_jl) S(j, l)                     (j != l)
+  //   K(j, j) = Cn(j, j) S(j, j) + [j not bending] sum_{m != j} G_jm S(m, m)
+  // (the definition, strain by strain, is in tests/meso/test_hex8_physical_hourglass.cpp).
   static constexpr int vars[4][3] = {{0, 1, -1}, {1, 2, -1}, {2, 0, -1}, {0, 1, 2}};
-  auto bilinear = [&](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-    const Eigen::Vector3d an = a.diagonal(), bn = b.diagonal();
-    return an.dot(m.Cn * bn) +
-           4 * (m.G(0) * a(1, 2) * b(1, 2) + m.G(1) * a(0, 2) * b(0, 2) + m.G(2) * a(0, 1) * b(0, 1));
-  };
+  auto shear = [&](int j, int l) { return m.G(3 - j - l); };  // G23, G13, G12 by the pair
   std::array<Eigen::Matrix3d, 4> K;
   for (int a = 0; a < 4; ++a) {
-    K[a].setZero();
-    const double mean_square = a < 3 ? 1.0 / 3.0 : 1.0 / 9.0;
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
     for (int v = 0; v < 3 && vars[a][v] >= 0; ++v) {
       const Eigen::Vector3d g = ref.G_mat.col(vars[a][v]);
-      std::array<Eigen::Matrix3d, 3> eps;
-      for (int j = 0; j < 3; ++j) {
-        const int nat = ref.natural_axis[j];
-        const bool bending = a < 3 && (nat == vars[a][0] || nat == vars[a][1]);
-        eps[j].setZero();
-        if (bending) {
-          eps[j](j, j) = g(j);
+      S.noalias() += g * g.transpose();
+    }
+    S *= ref.volume * (a < 3 ? 1.0 / 3.0 : 1.0 / 9.0);
+    bool full[3];
+    for (int j = 0; j < 3; ++j) {
+      const int nat = ref.natural_axis[j];
+      full[j] = !(a < 3 && (nat == vars[a][0] || nat == vars[a][1]));
+    }
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 3; ++l) {
+        if (j != l) {
+          K[a](j, l) = (m.Cn(j, l) + (full[j] && full[l] ? shear(j, l) : 0.0)) * S(j, l);
         } else {
-          eps[j].row(j) += 0.5 * g.transpose();
-          eps[j].col(j) += 0.5 * g;
+          double sh = 0;
+          if (full[j])
+            for (int k = 0; k < 3; ++k)
+              if (k != j) sh += shear(j, k) * S(k, k);
+          K[a](j, j) = m.Cn(j, j) * S(j, j) + sh;
         }
       }
-      for (int j = 0; j < 3; ++j)
-        for (int l = 0; l < 3; ++l) K[a](j, l) += ref.volume * mean_square * bilinear(eps[j], eps[l]);
-    }
   }
   return K;
 }

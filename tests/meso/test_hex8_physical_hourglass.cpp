@@ -64,6 +64,48 @@ Nodes8 wobble(const Hex8Reference& ref, double a) {
 }
 }  // namespace
 
+/// The modes' stiffness by its definition: each mode's assumed strain, term by term, through the
+/// energy (1/2) eps : C : eps, against the closed form of the element.
+TEST(Hex8PhysicalHourglass, StiffnessIsItsDefinition) {
+  const Hex8Reference ref =
+      make_hex8_reference(distorted(), Eigen::Vector3d(1, 0.3, 0.1), Eigen::Vector3d(0, 1, 0));
+  YarnModuli m;
+  m.Cn << 1e4, 3, 2, 3, 7, 1.5, 2, 1.5, 6;
+  m.G = Eigen::Vector3d(1.1, 1.7, 2.3);
+  const int vars[4][3] = {{0, 1, -1}, {1, 2, -1}, {2, 0, -1}, {0, 1, 2}};
+  auto energy2 = [&](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {  // a : C : b
+    return a.diagonal().dot(m.Cn * b.diagonal()) +
+           4 * (m.G(0) * a(1, 2) * b(1, 2) + m.G(1) * a(0, 2) * b(0, 2) + m.G(2) * a(0, 1) * b(0, 1));
+  };
+  const auto K = physical_hourglass_stiffness(ref, m);
+  int bending_modes = 0;
+  for (int a = 0; a < 4; ++a) {
+    Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+    for (int v = 0; v < 3 && vars[a][v] >= 0; ++v) {
+      const Eigen::Vector3d g = ref.G_mat.col(vars[a][v]);
+      std::array<Eigen::Matrix3d, 3> eps;
+      for (int j = 0; j < 3; ++j) {
+        const int nat = ref.natural_axis[j];
+        const bool bending = a < 3 && (nat == vars[a][0] || nat == vars[a][1]);
+        bending_modes += bending && v == 0;
+        eps[j].setZero();
+        if (bending) {
+          eps[j](j, j) = g(j);
+        } else {
+          eps[j].row(j) += 0.5 * g.transpose();
+          eps[j].col(j) += 0.5 * g;
+        }
+      }
+      for (int j = 0; j < 3; ++j)
+        for (int l = 0; l < 3; ++l)
+          D(j, l) += ref.volume * (a < 3 ? 1.0 / 3 : 1.0 / 9) * energy2(eps[j], eps[l]);
+    }
+    EXPECT_LT((K[a] - D).norm(), 1e-12 * D.norm()) << "mode " << a;
+    EXPECT_LT((K[a] - K[a].transpose()).norm(), 1e-12 * D.norm());
+  }
+  EXPECT_EQ(bending_modes, 6);  // two per displacement direction
+}
+
 TEST(Hex8PhysicalHourglass, TangentMatchesCentralDifferences) {
   for (int law = 0; law < 2; ++law) {
     YarnParams mat = modes_yarn();
