@@ -81,8 +81,11 @@ MesoInputs load_meso_inputs(const std::string& weave_path, const MesoRunOptions&
   namespace wm = wovenform::meso;
   MesoInputs in;
   in.doc = meso_weave_document(weave_path, o);
-  in.weave = wm::with_density(wm::weave_from_json(in.doc, weave_path), o.density);
+  const wm::WeaveSpec file = wm::weave_from_json(in.doc, weave_path);
+  in.weave = wm::with_density(file, o.density);
   in.spec = wm::virtual_tests_from_json(in.doc, weave_path);
+  in.steps_factor = wm::scale_explicit_steps(in.spec, file.mesh.elements_between_crossovers,
+                                             in.weave.mesh.elements_between_crossovers);
   return in;
 }
 
@@ -163,6 +166,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   summary["input_hash"] = meso_input_hash(weave_path, o);
   summary["weave"] = weave.name;
   summary["density"] = o.density;
+  summary["explicit_steps_factor"] = in.steps_factor;
   summary["nodes"] = cell.checks.nodes;
   summary["elements"] = cell.checks.hexahedra;
   summary["dof"] = cases.empty() ? 0 : cases[0].dof;

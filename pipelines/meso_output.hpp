@@ -35,7 +35,8 @@ nlohmann::json meso_weave_document(const std::string& weave_path, const MesoRunO
 struct MesoInputs {
   nlohmann::json doc;
   meso::WeaveSpec weave;
-  meso::VirtualTestSpec spec;
+  meso::VirtualTestSpec spec;   ///< explicit steps scaled to the meshed density
+  double steps_factor = 1;      ///< that scale (meso::scale_explicit_steps)
 };
 MesoInputs load_meso_inputs(const std::string& weave_path, const MesoRunOptions& options);
 

@@ -161,6 +161,15 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   f.setZero();
   Eigen::VectorXd R_ramp_end;
   Eigen::VectorXd q1, w_old, w_mid;  // per step; kept to allocate once
+  // Where the cell moves fastest (for the diagnoses).
+  auto fastest = [&]() {
+    int k = 0;
+    w.cwiseAbs().maxCoeff(&k);
+    std::ostringstream s;
+    s << "; fastest active dof " << k << " (direction " << dir[k] << " at x = "
+      << mesh.nodes[node_of[k]].transpose() << " mm)";
+    return s.str();
+  };
   for (int n = 1; ramp_end < 0 || n <= ramp_end + hold_steps; ++n) {
     const bool in_ramp = ramp_end < 0;
     if (in_ramp) {
@@ -172,7 +181,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
           << opt.max_steps_factor << " x " << opt.steps << "): at load factor "
           << smooth_ramp(tau) << " the drive is at " << rate
           << " of its rate and the cell still lags behind it (damping or kinetic energy over "
-          << "their limits): it does not relax (a snap) or needs more steps";
+          << "their limits): it does not relax (a snap) or needs more steps" << fastest();
         throw common::NumericalError(s.str());
       }
     }
@@ -339,6 +348,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
           << " mJ of the " << put_in - put_in_record << " mJ put in by the drivers (limit "
           << opt.max_damping_share << "): the cell is driven faster than it relaxes (more "
           << "steps), or the path jams";
+        s << fastest();
         throw common::NumericalError(s.str());
       }
       Wd_record = Wd, put_in_record = put_in;

@@ -60,6 +60,13 @@ struct VirtualTestSpec {
 /// (defaults filled); gap_mm scales the contact ramp. InputError naming `file` and the pointer.
 VirtualTestSpec virtual_tests_from_json(const nlohmann::json& weave, const std::string& file);
 
+/// The explicit ramps' steps in the weave file are for its own mesh. A finer cell relaxes more
+/// slowly (its lowest frequency over its highest falls as the elements along a yarn rise): its
+/// ramps get steps in proportion to the elements between crossovers; a coarser cell keeps the
+/// file's. Returns the factor applied (>= 1).
+double scale_explicit_steps(VirtualTestSpec& spec, int file_elements_between_crossovers,
+                            int meshed_elements_between_crossovers);
+
 /// One load case: its curve and its cost.
 struct LoadCaseResult {
   std::string name;                 ///< "biaxial_k0.25", "biaxial_kinf", "shear"

@@ -210,7 +210,14 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
     const ModelCurve curve = model(e.values);
     e.ok = curve.ok;
     e.diagnosis = curve.diagnosis;
-    if (curve.ok) e.ok = fit_error(curve, targets, e.error, e.couple_Nmm, e.diagnosis);
+    if (curve.ok) {
+      e.ok = fit_error(curve, targets, e.error, e.couple_Nmm, e.diagnosis);
+    } else if (std::string reach; fit_error(curve, targets, e.error, e.couple_Nmm, reach)) {
+      e.ok = true;  // failed beyond the points: the records up to them stand
+      e.stopped_past_points = "stopped at " + to_string_g(curve.gamma_rad.back() * 180 / M_PI) +
+                              " deg: " + curve.diagnosis;
+      e.diagnosis.clear();
+    }
     if (!e.ok) {
       e.error = o.failure_error;
       e.couple_Nmm.assign(targets.size(), nan);
@@ -417,11 +424,13 @@ meso::LoadCaseResult shear_case(const meso::HexMesh& mesh, const meso::VirtualTe
 }
 
 /// The meso shear test of the weave document with the parameters set at their pointers,
-/// re-validated through the schema (InputError on a value it rejects).
+/// re-validated through the schema (InputError on a value it rejects); its explicit steps scaled
+/// from the file's elements between crossovers to the meshed ones (meso::scale_explicit_steps).
 ShearModel meso_shear_model(const json& doc, const json& schema,
                             const std::vector<FitParameter>& params, const meso::HexMesh& mesh,
-                            const std::string& file, int threads) {
-  return [&doc, &schema, &params, &mesh, file, threads](const std::vector<double>& x) {
+                            const std::string& file, int threads, int file_n, int meshed_n) {
+  return [&doc, &schema, &params, &mesh, file, threads, file_n,
+          meshed_n](const std::vector<double>& x) {
     json d = doc;
     std::string with;
     for (std::size_t i = 0; i < params.size(); ++i) {
@@ -429,7 +438,8 @@ ShearModel meso_shear_model(const json& doc, const json& schema,
       with += (with.empty() ? "" : ", ") + params[i].pointer + " = " + to_string_g(x[i]);
     }
     const json v = common::validate(d, schema, file + " (identify: " + with + ")");
-    const meso::VirtualTestSpec spec = meso::virtual_tests_from_json(v, file);
+    meso::VirtualTestSpec spec = meso::virtual_tests_from_json(v, file);
+    meso::scale_explicit_steps(spec, file_n, meshed_n);
     ModelCurve c;
     try {
       const meso::LoadCaseResult r = shear_case(mesh, spec, threads);
@@ -522,7 +532,11 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   const bool stop_mode = vt.at("explicit_shear_when_dynamic") == "stop";
   const std::string method = vt.at("method");
 
-  const wm::WeaveSpec weave = wm::with_density(wm::weave_from_json(doc, weave_path), o.density);
+  const wm::WeaveSpec file_weave = wm::weave_from_json(doc, weave_path);
+  const wm::WeaveSpec weave = wm::with_density(file_weave, o.density);
+  const int file_n = file_weave.mesh.elements_between_crossovers;
+  const int meshed_n = weave.mesh.elements_between_crossovers;
+  const double steps_factor = std::max(1.0, static_cast<double>(meshed_n) / file_n);  // as the model's
   (void)wm::virtual_tests_from_json(doc, weave_path);  // its own checks, before the mesh
   const wm::CellResult cell = wm::mesh_cell(weave, weave_path);
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
@@ -536,7 +550,9 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
         "on %d thread(s)\n",
         weave.name.c_str(), o.density.c_str(), cell.checks.nodes, cell.checks.hexahedra,
         to_string_g(shear_max).c_str(), increments,
-        method == "newton" ? "newton" : (std::to_string(steps) + " explicit steps").c_str(),
+        method == "newton"
+            ? "newton"
+            : (std::to_string(std::lround(steps * steps_factor)) + " explicit steps").c_str(),
         o.threads);
     for (const auto& p : params)
       std::printf("  fit %s = %s in [%s, %s] (%s)\n", p.pointer.c_str(),
@@ -565,6 +581,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
       for (std::size_t k = 0; k < targets.size(); ++k)
         line += " " + fmt(e.couple_Nmm[k]) + " @" + to_string_g(targets[k].gamma_deg);
       line += " deg [N mm]";
+      if (!e.stopped_past_points.empty()) line += " (the shear " + e.stopped_past_points + ")";
     } else {
       line += " (failed: " + e.diagnosis + ")";
     }
@@ -578,6 +595,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   summary["input"] = weave_path;
   summary["dataset"] = data.name;
   summary["density"] = o.density;
+  summary["explicit_steps_factor"] = steps_factor;
   auto write_failed = [&](const std::string& diagnosis) {
     summary["status"] = "failed";
     summary["diagnosis"] = diagnosis;
@@ -589,7 +607,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   try {
     fit =
         fit_parameters(params, targets,
-                       meso_shear_model(doc, schema, params, cell.mesh, weave_path, o.threads), fo);
+                       meso_shear_model(doc, schema, params, cell.mesh, weave_path, o.threads, file_n,
+                                        meshed_n), fo);
   } catch (const common::NumericalError& e) {
     std::string msg = std::string("identify: ") + e.what();
     if (stop_mode && method != "newton")
@@ -647,6 +666,11 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   for (const auto& e : fit.evaluations)
     if (!e.ok) failed.push_back({{"evaluation", e.index}, {"diagnosis", e.diagnosis}});
   ident["failed_evaluations"] = failed;
+  json partial = json::array();
+  for (const auto& e : fit.evaluations)
+    if (!e.stopped_past_points.empty())
+      partial.push_back({{"evaluation", e.index}, {"shear", e.stopped_past_points}});
+  if (!partial.empty()) ident["evaluations_stopped_past_the_points"] = partial;
   ident["wall_time_s"] = common::seconds_since(t0);
   ident["density"] = o.density;
   int major = 0, minor = 0, bugfix = 0;

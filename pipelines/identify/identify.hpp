@@ -62,6 +62,9 @@ struct Evaluation {
   double wall_s = 0;
   bool ok = true;
   std::string diagnosis;
+  /// A model that stopped past the last fit point: its curve up to there is used, and why it
+  /// stopped is kept here (a ramp to well beyond the points, as on a fine cell).
+  std::string stopped_past_points;
 };
 
 struct FitOptions {

@@ -163,3 +163,15 @@ TEST(VirtualTables, BiaxialRaysOfTheCoarsePlainCell) {
     UniaxialIsSofterThanEquibiaxialAtSmallStrain();
   }
 }
+
+/// A finer cell than the file's gets proportionally more explicit steps; a coarser one keeps them.
+TEST(VirtualTables, ExplicitStepsFollowTheElementsBetweenCrossovers) {
+  VirtualTestSpec spec;
+  spec.explicit_biaxial.steps = 8000;
+  spec.explicit_shear.steps = 12000;
+  EXPECT_DOUBLE_EQ(scale_explicit_steps(spec, 12, 18), 1.5);
+  EXPECT_EQ(spec.explicit_biaxial.steps, 12000);
+  EXPECT_EQ(spec.explicit_shear.steps, 18000);
+  EXPECT_DOUBLE_EQ(scale_explicit_steps(spec, 12, 6), 1.0);
+  EXPECT_EQ(spec.explicit_shear.steps, 18000);
+}

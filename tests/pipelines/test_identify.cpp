@@ -112,7 +112,10 @@ TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
   const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10)};
   auto model = [](const std::vector<double>& x) {
     wp::ModelCurve c = power_tan(x[0], 1.5);
-    if (x[0] > 3) c.ok = false, c.diagnosis = "jammed";
+    if (x[0] > 3) {  // jammed at 15 deg, before the first point
+      c.ok = false, c.diagnosis = "jammed";
+      c.gamma_rad.resize(16), c.couple_Nmm.resize(16);
+    }
     return c;
   };
   wp::FitOptions o;
@@ -136,6 +139,27 @@ TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
   } catch (const wovenform::common::NumericalError& e) {
     EXPECT_NE(std::string(e.what()).find("jammed"), std::string::npos) << e.what();
   }
+}
+
+/// A model that stops past the last fit point (a ramp to well beyond it, as on a fine cell) is
+/// used up to there, and says where and why it stopped.
+TEST(IdentifyFit, AModelThatStopsPastThePointsIsUsedUpToThem) {
+  const auto targets = targets_of(power_tan(2.0, 1.5), {20, 40});
+  const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10)};
+  auto model = [](const std::vector<double>& x) {
+    wp::ModelCurve c = power_tan(x[0], 1.5);
+    c.ok = false, c.diagnosis = "ramp budget";
+    c.gamma_rad.resize(44), c.couple_Nmm.resize(44);  // to 43 deg
+    return c;
+  };
+  wp::FitOptions o;
+  o.max_evals = 30;
+  const wp::FitResult r = wp::fit_parameters(params, targets, model, o);
+  for (const auto& e : r.evaluations) {
+    EXPECT_TRUE(e.ok);
+    EXPECT_EQ(e.stopped_past_points, "stopped at 43 deg: ramp budget");
+  }
+  EXPECT_NEAR(r.values[0], 2.0, 0.04);
 }
 
 TEST(IdentifyTargets, GeometricMeanOverTheLaboratoriesOfTheirCurves) {
