@@ -1,5 +1,6 @@
 /// `wovenform identify WEAVE.json --data DATASET --fit NAME[,NAME...] [--points DEG[,DEG...]]
-/// [--bounds LO:HI[,LO:HI...]] [--density coarse|default|fine] [--max-evals N] [-o DIR]`:
+/// [--bounds LO:HI[,LO:HI...]] [--density coarse|default|fine] [--max-evals N]
+/// [--drive fixed|adaptive] [-o DIR]`:
 /// fits yarn or contact parameters of the weave to a measured shear curve (NLopt LN_BOBYQA on
 /// the meso shear test) -> DIR/identified_weave.json, DIR/evaluations.csv, DIR/summary.json.
 #include <memory>
@@ -45,6 +46,10 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"coarse", "default", "fine"}));
   cmd->add_option("--max-evals", opt->run.max_evals, "largest number of shear tests (default 40)")
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--drive", opt->run.drive,
+                  "explicit drive of the evaluations: fixed (default: a held rate, so that C is a "
+                  "smooth function of the parameters) or adaptive (the weave's setting)")
+      ->check(CLI::IsMember({"fixed", "adaptive"}));
   cmd->add_option("-o,--output", opt->out, "output directory (default out/identify)");
   // Hidden: the explicit shear ramp's steps (tests use it for short runs).
   cmd->add_option("--shear-steps", opt->run.shear_steps,

@@ -527,6 +527,9 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   vt_in["shear_max_deg"] = shear_max;
   vt_in["increments_shear"] = increments;
   vt_in["explicit_steps_shear"] = steps;
+  // The adaptive drive's rate changes are decisions (a quarter of the rate when a window's
+  // damping passes a threshold): C jumps with them by up to 5 % between parameters 2 % apart.
+  if (o.drive == "fixed") vt_in["explicit_adaptive_rate"] = false;
   doc = common::validate(doc, schema, weave_path + " (identify's shear settings)");
   const json& vt = doc.at("virtual_tests");
   const bool stop_mode = vt.at("explicit_shear_when_dynamic") == "stop";
@@ -552,7 +555,9 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
         to_string_g(shear_max).c_str(), increments,
         method == "newton"
             ? "newton"
-            : (std::to_string(std::lround(steps * steps_factor)) + " explicit steps").c_str(),
+            : (std::to_string(std::lround(steps * steps_factor)) + " explicit steps, " + o.drive +
+               " drive")
+                  .c_str(),
         o.threads);
     for (const auto& p : params)
       std::printf("  fit %s = %s in [%s, %s] (%s)\n", p.pointer.c_str(),
@@ -595,6 +600,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   summary["input"] = weave_path;
   summary["dataset"] = data.name;
   summary["density"] = o.density;
+  summary["drive"] = o.drive;
   summary["explicit_steps_factor"] = steps_factor;
   auto write_failed = [&](const std::string& diagnosis) {
     summary["status"] = "failed";
@@ -673,6 +679,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   if (!partial.empty()) ident["evaluations_stopped_past_the_points"] = partial;
   ident["wall_time_s"] = common::seconds_since(t0);
   ident["density"] = o.density;
+  ident["drive"] = o.drive;
   int major = 0, minor = 0, bugfix = 0;
   nlopt::version(major, minor, bugfix);
   ident["optimizer"] = "NLopt " + std::to_string(major) + "." + std::to_string(minor) + "." +

@@ -117,6 +117,10 @@ struct IdentifyOptions {
   std::string density = "default";         ///< mesh preset
   int max_evals = 40;
   int shear_steps = 0;  ///< explicit shear ramp steps (0: the weave's, scaled to the angle)
+  /// The explicit drive of the evaluations: "fixed" (its rate held, explicit_adaptive_rate off:
+  /// C a smooth function of the parameters, as an optimizer needs; a record that is not
+  /// quasi-static fails the evaluation in stop mode) or "adaptive" (the weave's own setting).
+  std::string drive = "fixed";
   int threads = 2;      ///< threads of one shear case (work sharing)
   bool quiet = false;
 };

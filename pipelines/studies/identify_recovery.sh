@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Study: does `wovenform identify` recover known parameters from a curve the meso itself made?
 # 1. the shear of the coarse plain glass cell with the shipped parameters (the truth), with the
-#    shear settings identify uses for points 20 and 40 deg (to 45 deg, 23 records, 9000 steps);
+#    shear settings identify uses for points 20 and 40 deg (to 45 deg, 23 records, 9000 steps,
+#    identify's default fixed drive);
 # 2. that curve as a normalized shear force dataset (F_norm = C / (cos(gamma) p1 p2));
 # 3. identify K_comp_MPa and shear_pretension_N_mm from a start 2x / 0.5x away from the truth;
 # 4. a table: truth, start, identified, relative error, evaluations, time.
 # Usage: pipelines/studies/identify_recovery.sh [BUILD_DIR] [OUT_DIR] [MAX_EVALS]
-# About 20-40 min on 2 cores (one shear test of the coarse cell per evaluation).
+# About 15-20 min on 2 cores (one shear test of the coarse cell per evaluation, ~30 s).
 set -euo pipefail
 build=${1:-build}
 out=${2:-out/identify_recovery}
@@ -22,7 +23,8 @@ import json, sys
 w = json.load(open(sys.argv[1]))
 vt = w["virtual_tests"]
 vt.update({"k_values": [0, "inf"], "shear_max_deg": 45, "increments_shear": 23,
-           "explicit_steps_shear": round(vt["explicit_steps_shear"] * 45 / 60)})
+           "explicit_steps_shear": round(vt["explicit_steps_shear"] * 45 / 60),
+           "explicit_adaptive_rate": False})
 json.dump(w, open(sys.argv[2], "w"), indent=1)
 s = json.load(open(sys.argv[1]))
 s.pop("identification", None)
