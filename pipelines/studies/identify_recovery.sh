@@ -4,21 +4,31 @@
 #    shear settings identify uses for points 20 and 40 deg (to 45 deg, 23 records, 9000 steps,
 #    identify's default fixed drive);
 # 2. that curve as a normalized shear force dataset (F_norm = C / (cos(gamma) p1 p2));
-# 3. identify K_comp_MPa and shear_pretension_N_mm from a start 2x / 0.5x away from the truth;
+# 3. identify K_comp_MPa and shear_pretension_N_mm from a start 2x / 0.5x away from the truth,
+#    on POINTS;
 # 4. a table: truth, start, identified, relative error, evaluations, time.
-# Usage: pipelines/studies/identify_recovery.sh [BUILD_DIR] [OUT_DIR] [MAX_EVALS]
+# Usage: pipelines/studies/identify_recovery.sh [BUILD_DIR] [OUT_DIR] [MAX_EVALS] [POINTS] [FIT]
+#   POINTS: the fit angles, comma separated (default 20,40; the truth's shear goes to 45 deg)
+#   FIT: both (default) or pretension (K_comp_MPa kept at the truth, the pre-load alone fitted)
 # About 15-20 min on 2 cores (one shear test of the coarse cell per evaluation, ~30 s).
 set -euo pipefail
 build=${1:-build}
 out=${2:-out/identify_recovery}
 evals=${3:-24}
+points=${4:-20,40}
+fit=${5:-both}
+case "$fit" in
+  both) names=K_comp_MPa,virtual_tests/shear_pretension_N_mm; bounds=0.03:0.3,0.2:3 ;;
+  pretension) names=virtual_tests/shear_pretension_N_mm; bounds=0.2:3 ;;
+  *) echo "identify_recovery: FIT is both or pretension, not $fit" >&2; exit 2 ;;
+esac
 wf="$build/pipelines/wovenform"
 [[ -x "$wf" ]] || { echo "identify_recovery: $wf not built (make build)" >&2; exit 2; }
 py=/usr/bin/python3
 mkdir -p "$out"
 weave=data/weaves/plain_glass.json
 # the truth: the shipped file with identify's shear settings, rays k = 0 and inf only
-$py - "$weave" "$out/truth.json" "$out/start.json" <<'EOF'
+$py - "$weave" "$out/truth.json" "$out/start.json" "$fit" <<'EOF'
 import json, sys
 w = json.load(open(sys.argv[1]))
 vt = w["virtual_tests"]
@@ -28,7 +38,8 @@ vt.update({"k_values": [0, "inf"], "shear_max_deg": 45, "increments_shear": 23,
 json.dump(w, open(sys.argv[2], "w"), indent=1)
 s = json.load(open(sys.argv[1]))
 s.pop("identification", None)
-s["material"]["K_comp_MPa"] *= 2
+if sys.argv[4] == "both":
+    s["material"]["K_comp_MPa"] *= 2
 s["virtual_tests"]["shear_pretension_N_mm"] *= 0.5
 json.dump(s, open(sys.argv[3], "w"), indent=1)
 EOF
@@ -47,7 +58,7 @@ with open(sys.argv[3], "w") as f:
         f.write("picture_frame,meso,meso truth,%s,%.12g,N/mm\n" % (r["shear_angle_deg"], float(r["C_Nmm"]) / (math.cos(g) * p1 * p2)))
 EOF
 "$wf" identify "$out/start.json" --data "$out/truth_curve.csv" \
-  --fit K_comp_MPa,virtual_tests/shear_pretension_N_mm --points 20,40 --bounds 0.03:0.3,0.2:3 \
+  --fit "$names" --points "$points" --bounds "$bounds" \
   --density coarse --max-evals "$evals" -o "$out/fit" | tee "$out/fit.log"
 t2=$(date +%s)
 $py - "$out/truth.json" "$out/start.json" "$out/fit/summary.json" "$((t1 - t0))" "$((t2 - t1))" <<'EOF'
@@ -55,10 +66,12 @@ import json, sys
 t, s, f = (json.load(open(p)) for p in sys.argv[1:4])
 truth = [t["material"]["K_comp_MPa"], t["virtual_tests"]["shear_pretension_N_mm"]]
 start = [s["material"]["K_comp_MPa"], s["virtual_tests"]["shear_pretension_N_mm"]]
-got = [f["identified"][k] for k in sorted(f["identified"])]  # K_comp_MPa sorts first
+names = ["K_comp_MPa", "shear_pretension_N_mm"]
 print("%-26s %10s %10s %12s %9s" % ("parameter", "truth", "start", "identified", "error"))
-for n, a, b, c in zip(["K_comp_MPa", "shear_pretension_N_mm"], truth, start, got):
-    print("%-26s %10.5g %10.5g %12.5g %8.2f%%" % (n, a, b, c, 100 * (c / a - 1)))
+for n, a, b in zip(names, truth, start):
+    if n in f["identified"]:
+        c = f["identified"][n]
+        print("%-26s %10.5g %10.5g %12.5g %8.2f%%" % (n, a, b, c, 100 * (c / a - 1)))
 print("objective %.4g after %d evaluations (best %d, %d failed, %s); truth curve %s s, identification %s s"
       % (f["error"], f["evaluations"], f["best_evaluation"], f["failed_evaluations"], f["stop_reason"],
          sys.argv[4], sys.argv[5]))
