@@ -8,6 +8,23 @@
 
 namespace wovenform::meso::test {
 
+/// The box [x0, x0 + lx] x [0, ly] x [0, lz] in VTK node order [mm].
+inline Nodes8 box(double lx, double ly, double lz, double x0 = 0) {
+  Nodes8 X;
+  const double c[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                          {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  for (int a = 0; a < 8; ++a) X.col(a) = Eigen::Vector3d(x0 + lx * c[a][0], ly * c[a][1], lz * c[a][2]);
+  return X;
+}
+/// The unit cube with three nodes moved: no face is planar.
+inline Nodes8 distorted_cube() {
+  Nodes8 X = box(1, 1, 1);
+  X.col(2) += Eigen::Vector3d(0.15, 0.1, -0.05);
+  X.col(4) += Eigen::Vector3d(0.1, -0.08, 0.12);
+  X.col(6) += Eigen::Vector3d(-0.12, 0.07, 0.1);
+  return X;
+}
+
 /// df/du_{n+1} at u1 from (u_n, state_n) by central differences with step h [N/mm].
 inline Mat24 hex8_fd_tangent(const Hex8Reference& ref, const Hex8Settings& set,
                              const YarnParams& mat, const Nodes8& u_n, const Nodes8& u1,

@@ -13,20 +13,8 @@
 using namespace wovenform::meso;
 
 namespace {
-Nodes8 unit_cube() {
-  Nodes8 X;
-  const double c[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
-                          {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-  for (int a = 0; a < 8; ++a) X.col(a) = Eigen::Vector3d(c[a][0], c[a][1], c[a][2]);
-  return X;
-}
-Nodes8 distorted_cube() {
-  Nodes8 X = unit_cube();
-  X.col(2) += Eigen::Vector3d(0.15, 0.1, -0.05);
-  X.col(4) += Eigen::Vector3d(0.1, -0.08, 0.12);
-  X.col(6) += Eigen::Vector3d(-0.12, 0.07, 0.1);
-  return X;
-}
+using test::distorted_cube;
+Nodes8 unit_cube() { return test::box(1, 1, 1); }
 YarnParams yarn() {
   YarnParams p;
   p.E1 = 1.0e4;

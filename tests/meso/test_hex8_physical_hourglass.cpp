@@ -15,20 +15,8 @@
 using namespace wovenform::meso;
 
 namespace {
-Nodes8 box(double lx, double ly, double lz, double x0 = 0) {
-  Nodes8 X;
-  const double c[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
-                          {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-  for (int a = 0; a < 8; ++a) X.col(a) = Eigen::Vector3d(x0 + lx * c[a][0], ly * c[a][1], lz * c[a][2]);
-  return X;
-}
-Nodes8 distorted() {
-  Nodes8 X = box(1, 1, 1);
-  X.col(2) += Eigen::Vector3d(0.15, 0.1, -0.05);
-  X.col(4) += Eigen::Vector3d(0.1, -0.08, 0.12);
-  X.col(6) += Eigen::Vector3d(-0.12, 0.07, 0.1);
-  return X;
-}
+using test::box;
+Nodes8 distorted() { return test::distorted_cube(); }
 /// The modes law with stiffening compaction (the shipped cells' law).
 YarnParams modes_yarn() {
   YarnParams p;
