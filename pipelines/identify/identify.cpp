@@ -230,6 +230,7 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
       res.error = e.error;
       res.values = e.values;
       res.couple_Nmm = e.couple_Nmm;
+      res.best_curve = curve;
     }
     if (o.on_evaluation) o.on_evaluation(e);
     if (!e.ok && e.index == 1)
@@ -447,6 +448,10 @@ ShearModel meso_shear_model(const json& doc, const json& schema,
       c.diagnosis = r.diagnosis;
       c.gamma_rad = r.gamma_rad;
       c.couple_Nmm = r.couple_Nmm;
+      c.quasi_static = r.record_quasi_static;
+      c.kinetic_share = r.record_kinetic_share;
+      c.damping_share = r.record_damping_share;
+      c.hourglass_share = r.record_hourglass_share;
     } catch (const common::InputError&) {
       throw;
     } catch (const std::exception& e) {
@@ -708,6 +713,34 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   summary["identified"] = values;
   summary["error"] = fit.error;
   summary["best_evaluation"] = fit.best;
+  {  // the best evaluation's curve, record by record, with its quasi-static and hourglass figures
+    const ModelCurve& c = fit.best_curve;
+    json records = json::array();
+    int dynamic = 0;
+    double hg_max = 0;
+    // The figures belong to the explicit records, the last of the curve's states (the first
+    // state, the settled cell at 0 deg, has none), as in the meso summary.
+    const std::size_t nrec = std::min(c.quasi_static.size(), c.gamma_rad.size());
+    const std::size_t off = c.gamma_rad.size() - nrec;
+    for (std::size_t i = 0; i < c.gamma_rad.size(); ++i) {
+      json r = {{"shear_angle_deg", c.gamma_rad[i] * 180 / M_PI}, {"C_Nmm", c.couple_Nmm[i]}};
+      if (i >= off) {
+        const std::size_t k = i - off;
+        r["quasi_static"] = static_cast<bool>(c.quasi_static[k]);
+        dynamic += !c.quasi_static[k];
+        if (k < c.kinetic_share.size()) r["kinetic_to_stored"] = c.kinetic_share[k];
+        if (k < c.damping_share.size()) r["damping_share"] = c.damping_share[k];
+        if (k < c.hourglass_share.size()) {
+          r["hourglass_over_internal"] = c.hourglass_share[k];
+          hg_max = std::max(hg_max, c.hourglass_share[k]);
+        }
+      }
+      records.push_back(r);
+    }
+    summary["best_curve"] = {{"records", records},
+                             {"records_not_quasi_static", dynamic},
+                             {"hourglass_over_internal_max", hg_max}};
+  }
   summary["stop_reason"] = fit.stop_reason;
   summary["outputs"] = {"identified_weave.json", "evaluations.csv", "summary.json"};
   common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");

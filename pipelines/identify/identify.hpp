@@ -49,6 +49,10 @@ struct ModelCurve {
   std::string diagnosis;           ///< why it failed (empty when ok)
   std::vector<double> gamma_rad;   ///< increasing [rad]
   std::vector<double> couple_Nmm;  ///< C per crossover cell [N mm]
+  /// Per record, when the model has them (the meso shear): quasi-static or not, kinetic over
+  /// stored energy, damping over the work put in since the last record, hourglass over internal.
+  std::vector<bool> quasi_static;
+  std::vector<double> kinetic_share, damping_share, hourglass_share;
 };
 /// Parameter values (units of the parameters, order of the FitParameters) -> model curve.
 using ShearModel = std::function<ModelCurve(const std::vector<double>& values)>;
@@ -80,6 +84,7 @@ struct FitResult {
   double error = 0;                ///< their error
   std::vector<double> couple_Nmm;  ///< their model C at the fit points [N mm]
   int best = 0;                    ///< index (1-based) of the best evaluation
+  ModelCurve best_curve;           ///< its model curve
   std::vector<Evaluation> evaluations;
   std::string stop_reason;  ///< NLopt's result, e.g. "XTOL_REACHED"
   double wall_s = 0;

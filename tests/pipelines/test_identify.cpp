@@ -324,4 +324,15 @@ TEST(IdentifyCommand, ShortRunOnTheCoarsePlainCell) {
   double best = 1e300;
   for (const auto& row : csv.rows) best = std::min(best, std::stod(row[2]));
   EXPECT_NEAR(s["error"].get<double>(), best, 1e-9 * std::max(1.0, best));
+  EXPECT_EQ(s["drive"], "fixed");
+  // The best evaluation's curve with its records' quasi-static and hourglass figures.
+  const auto& bc = s["best_curve"];
+  ASSERT_GE(bc["records"].size(), 2u);
+  EXPECT_FALSE(bc["records"][0].contains("quasi_static"));  // the settled state at 0 deg
+  for (std::size_t i = 1; i < bc["records"].size(); ++i) {
+    EXPECT_TRUE(bc["records"][i].contains("quasi_static"));
+    EXPECT_GE(bc["records"][i]["hourglass_over_internal"].get<double>(), 0.0);
+  }
+  EXPECT_LE(bc["records"].back()["shear_angle_deg"].get<double>(), 5.0 + 1e-9);
+  EXPECT_GT(bc["hourglass_over_internal_max"].get<double>(), 0.0);
 }
