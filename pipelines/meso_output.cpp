@@ -84,8 +84,9 @@ MesoInputs load_meso_inputs(const std::string& weave_path, const MesoRunOptions&
   const wm::WeaveSpec file = wm::weave_from_json(in.doc, weave_path);
   in.weave = wm::with_density(file, o.density);
   in.spec = wm::virtual_tests_from_json(in.doc, weave_path);
-  in.steps_factor = wm::scale_explicit_steps(in.spec, file.mesh.elements_between_crossovers,
-                                             in.weave.mesh.elements_between_crossovers);
+  in.steps_factor = wm::explicit_steps_factor(file.mesh.elements_between_crossovers,
+                                              in.weave.mesh.elements_between_crossovers);
+  wm::scale_explicit_steps(in.spec, in.steps_factor);
   return in;
 }
 

@@ -351,11 +351,13 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   return s;
 }
 
-double scale_explicit_steps(VirtualTestSpec& spec, int file_n, int meshed_n) {
-  const double f = std::max(1.0, static_cast<double>(meshed_n) / std::max(file_n, 1));
+double explicit_steps_factor(int file_n, int meshed_n) {
+  return std::max(1.0, static_cast<double>(meshed_n) / std::max(file_n, 1));
+}
+
+void scale_explicit_steps(VirtualTestSpec& spec, double factor) {
   for (auto* o : {&spec.explicit_biaxial, &spec.explicit_shear})
-    o->steps = static_cast<int>(std::lround(o->steps * f));
-  return f;
+    o->steps = static_cast<int>(std::lround(o->steps * factor));
 }
 
 LoadCaseResult run_biaxial(const HexMesh& mesh, const VirtualTestSpec& spec, double k,

@@ -63,9 +63,10 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& weave, const std::
 /// The explicit ramps' steps in the weave file are for its own mesh. A finer cell relaxes more
 /// slowly (its lowest frequency over its highest falls as the elements along a yarn rise): its
 /// ramps get steps in proportion to the elements between crossovers; a coarser cell keeps the
-/// file's. Returns the factor applied (>= 1).
-double scale_explicit_steps(VirtualTestSpec& spec, int file_elements_between_crossovers,
-                            int meshed_elements_between_crossovers);
+/// file's: the factor is max(1, meshed / file elements between crossovers).
+double explicit_steps_factor(int file_elements_between_crossovers,
+                             int meshed_elements_between_crossovers);
+void scale_explicit_steps(VirtualTestSpec& spec, double factor);
 
 /// One load case: its curve and its cost.
 struct LoadCaseResult {

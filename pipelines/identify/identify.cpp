@@ -429,9 +429,8 @@ meso::LoadCaseResult shear_case(const meso::HexMesh& mesh, const meso::VirtualTe
 /// from the file's elements between crossovers to the meshed ones (meso::scale_explicit_steps).
 ShearModel meso_shear_model(const json& doc, const json& schema,
                             const std::vector<FitParameter>& params, const meso::HexMesh& mesh,
-                            const std::string& file, int threads, int file_n, int meshed_n) {
-  return [&doc, &schema, &params, &mesh, file, threads, file_n,
-          meshed_n](const std::vector<double>& x) {
+                            const std::string& file, int threads, double steps_factor) {
+  return [&doc, &schema, &params, &mesh, file, threads, steps_factor](const std::vector<double>& x) {
     json d = doc;
     std::string with;
     for (std::size_t i = 0; i < params.size(); ++i) {
@@ -440,7 +439,7 @@ ShearModel meso_shear_model(const json& doc, const json& schema,
     }
     const json v = common::validate(d, schema, file + " (identify: " + with + ")");
     meso::VirtualTestSpec spec = meso::virtual_tests_from_json(v, file);
-    meso::scale_explicit_steps(spec, file_n, meshed_n);
+    meso::scale_explicit_steps(spec, steps_factor);
     ModelCurve c;
     try {
       const meso::LoadCaseResult r = shear_case(mesh, spec, threads);
@@ -542,9 +541,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
 
   const wm::WeaveSpec file_weave = wm::weave_from_json(doc, weave_path);
   const wm::WeaveSpec weave = wm::with_density(file_weave, o.density);
-  const int file_n = file_weave.mesh.elements_between_crossovers;
-  const int meshed_n = weave.mesh.elements_between_crossovers;
-  const double steps_factor = std::max(1.0, static_cast<double>(meshed_n) / file_n);  // as the model's
+  const double steps_factor = wm::explicit_steps_factor(
+      file_weave.mesh.elements_between_crossovers, weave.mesh.elements_between_crossovers);
   (void)wm::virtual_tests_from_json(doc, weave_path);  // its own checks, before the mesh
   const wm::CellResult cell = wm::mesh_cell(weave, weave_path);
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
@@ -618,8 +616,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   try {
     fit =
         fit_parameters(params, targets,
-                       meso_shear_model(doc, schema, params, cell.mesh, weave_path, o.threads, file_n,
-                                        meshed_n), fo);
+                       meso_shear_model(doc, schema, params, cell.mesh, weave_path, o.threads,
+                                        steps_factor), fo);
   } catch (const common::NumericalError& e) {
     std::string msg = std::string("identify: ") + e.what();
     if (stop_mode && method != "newton")

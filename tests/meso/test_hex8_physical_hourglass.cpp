@@ -16,7 +16,7 @@ using namespace wovenform::meso;
 
 namespace {
 using test::box;
-Nodes8 distorted() { return test::distorted_cube(); }
+using test::distorted_cube;
 /// The modes law with stiffening compaction (the shipped cells' law).
 YarnParams modes_yarn() {
   YarnParams p;
@@ -56,7 +56,7 @@ Nodes8 wobble(const Hex8Reference& ref, double a) {
 /// energy (1/2) eps : C : eps, against the closed form of the element.
 TEST(Hex8PhysicalHourglass, StiffnessIsItsDefinition) {
   const Hex8Reference ref =
-      make_hex8_reference(distorted(), Eigen::Vector3d(1, 0.3, 0.1), Eigen::Vector3d(0, 1, 0));
+      make_hex8_reference(distorted_cube(), Eigen::Vector3d(1, 0.3, 0.1), Eigen::Vector3d(0, 1, 0));
   YarnModuli m;
   m.Cn << 1e4, 3, 2, 3, 7, 1.5, 2, 1.5, 6;
   m.G = Eigen::Vector3d(1.1, 1.7, 2.3);
@@ -103,7 +103,7 @@ TEST(Hex8PhysicalHourglass, TangentMatchesCentralDifferences) {
       mat.nu23 = 0.1, mat.G12 = 5, mat.G13 = 4, mat.G23 = 3;
     }
     const Hex8Reference ref =
-        make_hex8_reference(distorted(), Eigen::Vector3d(1, 0.3, 0.1), Eigen::Vector3d(0, 1, 0));
+        make_hex8_reference(distorted_cube(), Eigen::Vector3d(1, 0.3, 0.1), Eigen::Vector3d(0, 1, 0));
     std::array<YarnPointState, 8> s0{};
     Hex8Result r0, r;
     const Nodes8 u_n = wobble(ref, 1.0);
@@ -128,7 +128,7 @@ TEST(Hex8PhysicalHourglass, RigidRotationOfADeformedElement) {
   Hex8Settings set = physical();
   set.frame = YarnFrame::green_naghdi;
   const Hex8Reference ref =
-      make_hex8_reference(distorted(), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
+      make_hex8_reference(distorted_cube(), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
   std::array<YarnPointState, 8> s{};
   Hex8Result first, r;
   const Nodes8 u0 = wobble(ref, 1.0);
@@ -162,7 +162,7 @@ TEST(Hex8PhysicalHourglass, ClosedCycleDoesNoWork) {
   YarnParams mat;
   mat.E1 = 1e4, mat.E_eps = 5, mat.E0_crush = 0, mat.G12 = mat.G13 = 2, mat.G23 = 1;
   const Hex8Reference ref =
-      make_hex8_reference(distorted(), Eigen::Vector3d(1, 0.2, 0), Eigen::Vector3d(0, 1, 0));
+      make_hex8_reference(distorted_cube(), Eigen::Vector3d(1, 0.2, 0), Eigen::Vector3d(0, 1, 0));
   std::array<YarnPointState, 8> s{};
   Hex8Result r;
   Nodes8 u = Nodes8::Zero();

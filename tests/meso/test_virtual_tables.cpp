@@ -169,9 +169,11 @@ TEST(VirtualTables, ExplicitStepsFollowTheElementsBetweenCrossovers) {
   VirtualTestSpec spec;
   spec.explicit_biaxial.steps = 8000;
   spec.explicit_shear.steps = 12000;
-  EXPECT_DOUBLE_EQ(scale_explicit_steps(spec, 12, 18), 1.5);
+  EXPECT_DOUBLE_EQ(explicit_steps_factor(12, 18), 1.5);
+  scale_explicit_steps(spec, explicit_steps_factor(12, 18));
   EXPECT_EQ(spec.explicit_biaxial.steps, 12000);
   EXPECT_EQ(spec.explicit_shear.steps, 18000);
-  EXPECT_DOUBLE_EQ(scale_explicit_steps(spec, 12, 6), 1.0);
+  EXPECT_DOUBLE_EQ(explicit_steps_factor(12, 6), 1.0);
+  scale_explicit_steps(spec, explicit_steps_factor(12, 6));
   EXPECT_EQ(spec.explicit_shear.steps, 18000);
 }
