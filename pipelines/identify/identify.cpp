@@ -238,10 +238,14 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
     return e.error;
   };
   // NLopt's C++ wrapper swallows exceptions: keep ours and stop the optimizer.
+  // BOBYQA minimizes the mean square of the log ratios, not their RMS: its quadratic model is
+  // then exact for residuals linear in the parameters, where the RMS is a cone about a zero
+  // residual that the model fits badly (a long valley crossed in small steps).
   std::exception_ptr model_error;
   auto objective = [&](const std::vector<double>& u) -> double {
     try {
-      return evaluate(u);
+      const double rms = evaluate(u);
+      return rms * rms;
     } catch (...) {
       model_error = std::current_exception();
       throw nlopt::forced_stop();

@@ -96,7 +96,8 @@ struct FitResult {
 bool fit_error(const ModelCurve& curve, const std::vector<FitTarget>& targets, double& error,
                std::vector<double>& couple_Nmm, std::string& diagnosis);
 
-/// Minimizes the error over the parameters' bounds with LN_BOBYQA, from their initial values.
+/// Minimizes the error (through its square, a smooth least-squares objective) over the
+/// parameters' bounds with LN_BOBYQA, from their initial values.
 /// A failed model gives the penalty error and the fit goes on; NumericalError (with the model's
 /// diagnosis) when the first evaluation fails. Exceptions of the model are rethrown.
 FitResult fit_parameters(const std::vector<FitParameter>& params,

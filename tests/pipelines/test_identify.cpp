@@ -107,6 +107,43 @@ TEST(IdentifyFit, RecoversTheParametersOfAnAnalyticCurve) {
   EXPECT_GT(r.evaluations.front().error, 0.1);
 }
 
+/// C(gamma) = p tan(gamma)^0.8 (1 + k tan(gamma)^3) [N mm]: a pre-load p that scales the
+/// whole curve and a stiffening k felt mostly at large angles, as the meso cell's pre-load and
+/// compaction modulus are; every 0.5 deg from 0 to 60.
+wp::ModelCurve preload_stiffening(double p, double k) {
+  wp::ModelCurve c;
+  for (int i = 0; i <= 120; ++i) {
+    const double t = std::tan(i * 0.5 * M_PI / 180);
+    c.gamma_rad.push_back(i * 0.5 * M_PI / 180);
+    c.couple_Nmm.push_back(p * std::pow(t, 0.8) * (1 + k * t * t * t));
+  }
+  return c;
+}
+
+TEST(IdentifyFit, CrossesALongValleyOfTwoCorrelatedParameters) {
+  // Start 0.5x / 2x away, as the recovery study on the meso cell; four points 10-40 deg. The
+  // RMS objective's cone about the zero residual stopped BOBYQA in this valley (k 8.7 % off after
+  // 21 evaluations); the mean square reaches it (5e-5 after 29).
+  const double p = 0.95, k = 0.1;
+  std::vector<wp::FitTarget> targets;
+  const wp::ModelCurve truth = preload_stiffening(p, k);
+  for (const double d : {10.0, 20.0, 30.0, 40.0}) {
+    wp::FitTarget x;
+    x.gamma_deg = d;
+    x.couple_Nmm = truth.couple_Nmm[static_cast<std::size_t>(2 * d)];
+    targets.push_back(x);
+  }
+  const std::vector<wp::FitParameter> params = {parameter("p", 0.5 * p, 0.2, 3),
+                                                parameter("k", 2 * k, 0.03, 0.3)};
+  wp::FitOptions o;
+  o.max_evals = 40;
+  const wp::FitResult r = wp::fit_parameters(
+      params, targets,
+      [](const std::vector<double>& x) { return preload_stiffening(x[0], x[1]); }, o);
+  EXPECT_NEAR(r.values[0] / p, 1.0, 0.005) << r.stop_reason << " after " << r.evaluations.size();
+  EXPECT_NEAR(r.values[1] / k, 1.0, 0.005) << r.stop_reason << " after " << r.evaluations.size();
+}
+
 TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
   const auto targets = targets_of(power_tan(2.0, 1.5), {20, 40});
   const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10)};
