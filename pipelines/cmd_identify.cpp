@@ -22,7 +22,8 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
       "identify",
       "fit material/contact parameters of a weave to a measured shear curve (inverse method: "
-      "meso shear test + NLopt BOBYQA) -> identified_weave.json, evaluations.csv, summary.json");
+      "meso shear test + Levenberg-Marquardt) -> identified_weave.json, evaluations.csv, "
+      "summary.json");
   cmd->add_option("weave", opt->weave, "weave description (data/weaves/*.json)")->required();
   cmd->add_option("--data", opt->run.data,
                   "normalized shear force dataset (picture frame or bias extension): name or CSV "
@@ -50,6 +51,10 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global) {
                   "explicit drive of the evaluations: fixed (default: a held rate, so that C is a "
                   "smooth function of the parameters) or adaptive (the weave's setting)")
       ->check(CLI::IsMember({"fixed", "adaptive"}));
+  cmd->add_option("--optimizer", opt->run.optimizer,
+                  "lm (default: Levenberg-Marquardt on the log ratios, with the parameters' "
+                  "sensitivity at the end) or bobyqa (NLopt's LN_BOBYQA)")
+      ->check(CLI::IsMember({"lm", "bobyqa"}));
   cmd->add_option("-o,--output", opt->out, "output directory (default out/identify)");
   // Hidden: the explicit shear ramp's steps (tests use it for short runs).
   cmd->add_option("--shear-steps", opt->run.shear_steps,

@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include <ctime>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -183,6 +186,105 @@ bool fit_error(const ModelCurve& curve, const std::vector<FitTarget>& targets, d
   return true;
 }
 
+namespace {
+/// ln(C_model / C_target) at each point, a model couple <= 0 taken as couple_floor of the target.
+Eigen::VectorXd log_ratios(const std::vector<double>& couple_Nmm,
+                           const std::vector<FitTarget>& targets) {
+  Eigen::VectorXd r(static_cast<Eigen::Index>(targets.size()));
+  for (std::size_t k = 0; k < targets.size(); ++k)
+    r[static_cast<Eigen::Index>(k)] = std::log(
+        std::max(couple_Nmm[k], couple_floor * targets[k].couple_Nmm) / targets[k].couple_Nmm);
+  return r;
+}
+
+/// One evaluation at the unit variables u: its error, and its residuals (ok) or none (failed).
+using UnitEvaluation = std::function<double(const std::vector<double>& u, Eigen::VectorXd& r,
+                                            bool& ok)>;
+
+/// Levenberg-Marquardt on the residuals in the unit variables, within [0, 1] (a parameter at a
+/// bound that the step would push out is held there). The Jacobian by forward differences of
+/// step h (away from a bound; the other side when the model fails), recomputed after every
+/// accepted step. Stops when the error is below ftol_rms, when the step that would lower the
+/// sum of squares is below xtol in every variable, or at max_evals. Keeps the last Jacobian and
+/// the evaluation it was taken at.
+void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
+                         const std::vector<double>& xtol, const FitOptions& o,
+                         const UnitEvaluation& evaluate, FitResult& res,
+                         Eigen::MatrixXd& jacobian) {
+  const auto n = static_cast<Eigen::Index>(u.size());
+  const int budget = std::max(o.max_evals, 1);
+  auto used = [&] { return static_cast<int>(res.evaluations.size()); };
+  Eigen::VectorXd r;
+  bool ok = false;
+  evaluate(u, r, ok);  // the first: throws when it fails
+  const Eigen::Index m = r.size();
+  double ss = r.squaredNorm(), lambda = 1e-3;
+  int base = used();
+  Eigen::MatrixXd J(m, n);
+  res.stop_reason = "MAXEVAL_REACHED";
+  while (used() < budget) {
+    if (std::sqrt(ss / static_cast<double>(m)) < o.ftol_rms) {
+      res.stop_reason = "FTOL_REACHED";
+      return;
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (used() >= budget) return;
+      double step = u[i] + h[i] <= 1 ? h[i] : -h[i];
+      std::vector<double> ui = u;
+      ui[i] += step;
+      Eigen::VectorXd ri;
+      bool oki = false;
+      evaluate(ui, ri, oki);
+      if (!oki && u[i] - step >= 0 && u[i] - step <= 1 && used() < budget) {
+        step = -step;
+        ui[i] = u[i] + step;
+        evaluate(ui, ri, oki);
+      }
+      J.col(i) = oki ? Eigen::VectorXd((ri - r) / step) : Eigen::VectorXd::Zero(m);
+    }
+    jacobian = J;
+    res.jacobian_at = base;
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    while (true) {
+      if (used() >= budget) return;
+      Eigen::MatrixXd M = A;
+      Eigen::VectorXd rhs = -g;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        M(i, i) += lambda * std::max(A(i, i), 1e-12);
+        const bool held = (u[i] <= 0 && g[i] > 0) || (u[i] >= 1 && g[i] < 0) || A(i, i) == 0;
+        if (held) {
+          M.row(i).setZero();
+          M.col(i).setZero();
+          M(i, i) = 1;
+          rhs[i] = 0;
+        }
+      }
+      const Eigen::VectorXd delta = M.ldlt().solve(rhs);
+      std::vector<double> ut = u;
+      bool moves = false;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        ut[i] = std::clamp(u[i] + delta[i], 0.0, 1.0);
+        moves = moves || std::abs(ut[i] - u[i]) >= xtol[i];
+      }
+      if (!moves) {
+        res.stop_reason = "XTOL_REACHED";
+        return;
+      }
+      Eigen::VectorXd rt;
+      bool okt = false;
+      evaluate(ut, rt, okt);
+      if (okt && rt.squaredNorm() < ss) {
+        u = ut, r = rt, ss = rt.squaredNorm(), base = used();
+        lambda = std::max(0.3 * lambda, 1e-9);
+        break;
+      }
+      lambda = std::max(10 * lambda, 1e-3);
+    }
+  }
+}
+}  // namespace
+
 FitResult fit_parameters(const std::vector<FitParameter>& params,
                          const std::vector<FitTarget>& targets, const ShearModel& model,
                          const FitOptions& o) {
@@ -190,18 +292,21 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
   const unsigned n = static_cast<unsigned>(params.size());
   if (n == 0 || targets.empty()) throw std::invalid_argument("fit_parameters: nothing to fit");
   FitResult res;
-  std::vector<double> u0(n), lb(n, 0.0), ub(n, 1.0), xtol(n);
+  res.method = o.method;
+  std::vector<double> u0(n), lb(n, 0.0), ub(n, 1.0), xtol(n), h(n), dlnx_du(n);
   for (unsigned i = 0; i < n; ++i) {
     const auto& p = params[i];
     u0[i] = std::clamp(to_unit(p, p.initial), 0.0, 1.0);
-    // A relative change xtol_rel of the parameter, in the unit variable (for a linear parameter
-    // relative to its initial value, or to the range when that is 0).
-    xtol[i] = p.log_scale
-                  ? o.xtol_rel / std::log(p.upper / p.lower)
-                  : o.xtol_rel * (p.initial != 0 ? std::abs(p.initial) : p.upper - p.lower) /
-                        (p.upper - p.lower);
+    // A relative change of the parameter, in the unit variable (for a linear parameter relative
+    // to its initial value, or to the range when that is 0).
+    const double scale = p.log_scale ? 1.0 / std::log(p.upper / p.lower)
+                                     : (p.initial != 0 ? std::abs(p.initial) : p.upper - p.lower) /
+                                           (p.upper - p.lower);
+    xtol[i] = o.xtol_rel * scale;
+    h[i] = std::min(o.fd_step_rel * scale, 0.5);
+    dlnx_du[i] = 1 / scale;  // d ln x / du (linear: at the initial value)
   }
-  auto evaluate = [&](const std::vector<double>& u) -> double {
+  auto evaluate = [&](const std::vector<double>& u, Eigen::VectorXd& r, bool& ok) -> double {
     Evaluation e;
     e.index = static_cast<int>(res.evaluations.size()) + 1;
     for (unsigned i = 0; i < n; ++i)  // the start exactly as given, not through the unit map
@@ -235,8 +340,39 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
     if (o.on_evaluation) o.on_evaluation(e);
     if (!e.ok && e.index == 1)
       throw common::NumericalError("the first evaluation failed: " + e.diagnosis);
+    ok = e.ok;
+    if (ok) r = log_ratios(e.couple_Nmm, targets);
     return e.error;
   };
+
+  if (o.method == FitMethod::levenberg_marquardt) {
+    Eigen::MatrixXd J;
+    levenberg_marquardt(u0, h, xtol, o, evaluate, res, J);
+    if (J.size() > 0) {
+      // In ln x: d r / d ln x = (d r / du) / (d ln x / du).
+      for (unsigned i = 0; i < n; ++i) J.col(i) /= dlnx_du[i];
+      res.elasticity.assign(targets.size(), std::vector<double>(n));
+      for (std::size_t k = 0; k < targets.size(); ++k)
+        for (unsigned i = 0; i < n; ++i)
+          res.elasticity[k][i] = J(static_cast<Eigen::Index>(k), i);
+      // Scatter of sigma in every ln C_k (independent) -> covariance sigma^2 (J^T J)^-1 of ln x.
+      const Eigen::MatrixXd A = J.transpose() * J;
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+      if (lu.rank() == static_cast<Eigen::Index>(n)) {
+        const Eigen::MatrixXd C = lu.inverse();
+        res.scatter_per_scatter.resize(n);
+        res.correlation.assign(n, std::vector<double>(n));
+        for (unsigned i = 0; i < n; ++i) {
+          res.scatter_per_scatter[i] = std::sqrt(std::max(C(i, i), 0.0));
+          for (unsigned j = 0; j < n; ++j)
+            res.correlation[i][j] = C(i, j) / std::sqrt(C(i, i) * C(j, j));
+        }
+      }
+    }
+    res.wall_s = common::seconds_since(t0);
+    return res;
+  }
+
   // NLopt's C++ wrapper swallows exceptions: keep ours and stop the optimizer.
   // BOBYQA minimizes the mean square of the log ratios, not their RMS: its quadratic model is
   // then exact for residuals linear in the parameters, where the RMS is a cone about a zero
@@ -244,7 +380,9 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
   std::exception_ptr model_error;
   auto objective = [&](const std::vector<double>& u) -> double {
     try {
-      const double rms = evaluate(u);
+      Eigen::VectorXd r;
+      bool ok = false;
+      const double rms = evaluate(u, r, ok);
       return rms * rms;
     } catch (...) {
       model_error = std::current_exception();
@@ -278,6 +416,15 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
   }
   res.wall_s = common::seconds_since(t0);
   return res;
+}
+
+FitMethod fit_method_from_string(const std::string& name) {
+  if (name == "lm") return FitMethod::levenberg_marquardt;
+  if (name == "bobyqa") return FitMethod::bobyqa;
+  throw common::InputError("--optimizer: " + name + "; expected lm or bobyqa");
+}
+std::string to_string(FitMethod method) {
+  return method == FitMethod::levenberg_marquardt ? "lm" : "bobyqa";
 }
 
 std::vector<FitParameter> resolve_fit_parameters(const json& weave, const json& schema,
@@ -489,6 +636,39 @@ json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr
 
 }  // namespace
 
+namespace {
+/// The fit's sensitivity (Levenberg-Marquardt's last Jacobian) for the summaries; null without.
+json sensitivity_json(const FitResult& fit, const std::vector<FitParameter>& params,
+                      const std::vector<FitTarget>& targets) {
+  if (fit.elasticity.empty()) return nullptr;
+  json j;
+  j["about_evaluation"] = fit.jacobian_at;
+  j["description"] =
+      "d ln(C_model / C_target) / d ln x at each fit point (a linear parameter: per relative "
+      "change of its initial value); a scatter of 1 % in every C (independent) gives "
+      "percent_per_percent_scatter % in the parameter; correlation of the parameters' errors "
+      "(close to +-1: the curve does not tell them apart)";
+  json d = json::object(), per = json::object();
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    json col = json::array();
+    for (std::size_t k = 0; k < targets.size(); ++k) col.push_back(fit.elasticity[k][i]);
+    d[params[i].name] = col;
+    if (!fit.scatter_per_scatter.empty()) per[params[i].name] = fit.scatter_per_scatter[i];
+  }
+  json pts = json::array();
+  for (const auto& t : targets) pts.push_back(t.gamma_deg);
+  j["points_deg"] = pts;
+  j["d_ln_C_d_ln_x"] = d;
+  if (!fit.scatter_per_scatter.empty()) {
+    j["percent_per_percent_scatter"] = per;
+    j["correlation"] = fit.correlation;
+  } else {
+    j["percent_per_percent_scatter"] = "not determined: J^T J is singular";
+  }
+  return j;
+}
+}  // namespace
+
 json run_identify(const std::string& weave_path, const std::string& out_dir,
                   const IdentifyOptions& o) {
   namespace wm = wovenform::meso;
@@ -500,6 +680,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
 
   // Everything the command line names is checked before any solve.
   const auto params = resolve_fit_parameters(doc, schema, o.fit, o.bounds, weave_path);
+  const FitMethod fit_method = fit_method_from_string(o.optimizer);
   if (o.points_deg.empty())
     throw common::InputError(weave_path + ": --points: no fit point; expected DEG[,DEG...]");
   for (std::size_t k = 0; k < o.points_deg.size(); ++k) {
@@ -580,6 +761,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   std::vector<Evaluation> evals;
   FitOptions fo;
   fo.max_evals = o.max_evals;
+  fo.method = fit_method;
   fo.on_evaluation = [&](const Evaluation& e) {
     evals.push_back(e);
     write_evaluations_csv(out_dir + "/evaluations.csv", params, targets, evals);
@@ -591,7 +773,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
     if (e.ok) {
       line += "  C";
       for (std::size_t k = 0; k < targets.size(); ++k)
-        line += " " + fmt(e.couple_Nmm[k]) + " @" + to_string_g(targets[k].gamma_deg);
+        line.append(" ").append(fmt(e.couple_Nmm[k])).append(" @").append(
+            to_string_g(targets[k].gamma_deg));
       line += " deg [N mm]";
       if (!e.stopped_past_points.empty()) line += " (the shear " + e.stopped_past_points + ")";
     } else {
@@ -645,7 +828,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   ident["target"] =
       "per fit point: geometric mean over the laboratories (each the geometric mean of its "
       "curves) of F_norm, C = F_norm cos(gamma) p_warp p_weft per crossover cell";
-  ident["objective"] = "RMS over the fit points of ln(C_model / C_target)";
+  ident["objective"] =
+      "least squares of ln(C_model / C_target) over the fit points; error: their RMS";
   ident["fit_points"] = json::array();
   for (std::size_t k = 0; k < targets.size(); ++k) {
     const auto& t = targets[k];
@@ -687,13 +871,23 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   ident["wall_time_s"] = common::seconds_since(t0);
   ident["density"] = o.density;
   ident["drive"] = o.drive;
-  int major = 0, minor = 0, bugfix = 0;
-  nlopt::version(major, minor, bugfix);
-  ident["optimizer"] = "NLopt " + std::to_string(major) + "." + std::to_string(minor) + "." +
-                       std::to_string(bugfix) +
-                       " LN_BOBYQA (bounded, derivative-free; log-scaled parameters in ln x)";
+  if (fit_method == FitMethod::levenberg_marquardt) {
+    ident["optimizer"] =
+        "Levenberg-Marquardt on the log ratios (Jacobian by forward differences of " +
+        to_string_g(100 * fo.fd_step_rel) +
+        " % of each parameter; bounded; log-scaled parameters in ln x)";
+  } else {
+    int major = 0, minor = 0, bugfix = 0;
+    nlopt::version(major, minor, bugfix);
+    ident["optimizer"] = "NLopt " + std::to_string(major) + "." + std::to_string(minor) + "." +
+                         std::to_string(bugfix) +
+                         " LN_BOBYQA on the mean square of the log ratios (bounded, "
+                         "derivative-free; log-scaled parameters in ln x)";
+  }
   ident["stopping"] = {
       {"reason", fit.stop_reason}, {"max_evals", o.max_evals}, {"xtol_rel", fo.xtol_rel}};
+  const json sensitivity = sensitivity_json(fit, params, targets);
+  if (!sensitivity.is_null()) ident["sensitivity"] = sensitivity;
   ident["shear_test"] = {{"shear_max_deg", shear_max},
                          {"increments_shear", increments},
                          {"explicit_steps_shear", steps},
@@ -744,6 +938,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
                              {"hourglass_over_internal_max", hg_max}};
   }
   summary["stop_reason"] = fit.stop_reason;
+  summary["optimizer"] = to_string(fit_method);
+  if (!sensitivity.is_null()) summary["sensitivity"] = sensitivity;
   summary["outputs"] = {"identified_weave.json", "evaluations.csv", "summary.json"};
   common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");
   if (!o.quiet) {
@@ -754,6 +950,16 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
     line += ", error " + fmt(fit.error) + ", " + fmt(summary["wall_time_s"].get<double>(), 4) +
             " s -> " + out_dir;
     std::printf("%s\n", line.c_str());
+    if (!fit.scatter_per_scatter.empty()) {
+      line = "identify: about evaluation " + std::to_string(fit.jacobian_at) +
+             ", a 1 % scatter in C at the points gives";
+      for (std::size_t i = 0; i < params.size(); ++i)
+        line += std::string(i ? ", " : " ") + params[i].name + " +-" +
+                fmt(fit.scatter_per_scatter[i], 3) + " %";
+      if (params.size() == 2)
+        line += "; correlation of the two " + fmt(fit.correlation[0][1], 3);
+      std::printf("%s\n", line.c_str());
+    }
   }
   return summary;
 }

@@ -1,10 +1,11 @@
 #pragma once
 /// `wovenform identify`: the inverse method. Named yarn or contact parameters of a weave
 /// (keys of its "material" or "contact" object) are fitted to a measured normalized shear
-/// force curve (picture frame or bias extension) at chosen shear angles, with NLopt's bounded
-/// derivative-free LN_BOBYQA. Target at each angle: the geometric mean over the laboratories of
-/// F_norm converted to a couple per crossover cell, C = F_norm cos(gamma) p_warp p_weft
-/// (FORMULATION.md section 1). Objective: the RMS over the angles of ln(C_model / C_target).
+/// force curve (picture frame or bias extension) at chosen shear angles: least squares on
+/// ln(C_model / C_target) by Levenberg-Marquardt (default) or NLopt's LN_BOBYQA, within bounds.
+/// Target at each angle: the geometric mean over the laboratories of F_norm converted to a
+/// couple per crossover cell, C = F_norm cos(gamma) p_warp p_weft (FORMULATION.md section 1).
+/// Error reported: the RMS over the angles of ln(C_model / C_target).
 /// The model is a std::function, so tests can pass an analytic curve instead of the meso shear.
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -71,9 +72,23 @@ struct Evaluation {
   std::string stopped_past_points;
 };
 
+/// levenberg_marquardt: least squares on the residuals ln(C_model / C_target), with a Jacobian
+/// by forward differences (n evaluations per accepted step), steps large enough to see through
+/// the model's scatter; bobyqa: NLopt's LN_BOBYQA on their mean square (a quadratic model of
+/// the objective alone, about twice the evaluations on smooth curves, and stalls where the
+/// model scatters).
+enum class FitMethod { levenberg_marquardt, bobyqa };
+FitMethod fit_method_from_string(const std::string& name);  ///< "lm", "bobyqa"
+std::string to_string(FitMethod method);
+
 struct FitOptions {
+  FitMethod method = FitMethod::levenberg_marquardt;
   int max_evals = 40;
   double xtol_rel = 1e-3;     ///< relative change of every parameter that stops the fit
+  /// Forward-difference step of the Jacobian, relative to the parameter (levenberg_marquardt):
+  /// 10 % sees through a scatter of a few 0.1 % in C (it is a secant, not a tangent).
+  double fd_step_rel = 0.1;
+  double ftol_rms = 1e-8;     ///< error (RMS of the log ratios) that stops the fit
   double failure_error = 10;  ///< error given to an evaluation whose model failed
   /// Called after every evaluation (progress lines, evaluations.csv).
   std::function<void(const Evaluation&)> on_evaluation;
@@ -86,7 +101,18 @@ struct FitResult {
   int best = 0;                    ///< index (1-based) of the best evaluation
   ModelCurve best_curve;           ///< its model curve
   std::vector<Evaluation> evaluations;
-  std::string stop_reason;  ///< NLopt's result, e.g. "XTOL_REACHED"
+  std::string stop_reason;  ///< e.g. "XTOL_REACHED" (NLopt's names, and FTOL_REACHED)
+  FitMethod method = FitMethod::levenberg_marquardt;
+  /// levenberg_marquardt: the last Jacobian, d ln(C_model / C_target) / d ln x at each point
+  /// [point][parameter] (a linear parameter: per relative change of its initial value), taken
+  /// about evaluation `jacobian_at`; empty with bobyqa.
+  std::vector<std::vector<double>> elasticity;
+  int jacobian_at = 0;
+  /// From it: a scatter of s in every ln C (independent) gives s * scatter_per_scatter[i] in
+  /// ln x_i (sqrt of the diagonal of (J^T J)^-1), with the correlation of the parameters'
+  /// errors (close to +-1: the curve does not tell them apart); empty when J^T J is singular.
+  std::vector<double> scatter_per_scatter;
+  std::vector<std::vector<double>> correlation;
   double wall_s = 0;
 };
 
@@ -96,8 +122,8 @@ struct FitResult {
 bool fit_error(const ModelCurve& curve, const std::vector<FitTarget>& targets, double& error,
                std::vector<double>& couple_Nmm, std::string& diagnosis);
 
-/// Minimizes the error (through its square, a smooth least-squares objective) over the
-/// parameters' bounds with LN_BOBYQA, from their initial values.
+/// Minimizes the error over the parameters' bounds from their initial values, with
+/// options.method.
 /// A failed model gives the penalty error and the fit goes on; NumericalError (with the model's
 /// diagnosis) when the first evaluation fails. Exceptions of the model are rethrown.
 FitResult fit_parameters(const std::vector<FitParameter>& params,
@@ -122,6 +148,7 @@ struct IdentifyOptions {
   std::vector<std::string> bounds;         ///< "LO:HI" per parameter (empty: defaults)
   std::string density = "default";         ///< mesh preset
   int max_evals = 40;
+  std::string optimizer = "lm";  ///< "lm" (Levenberg-Marquardt) or "bobyqa"
   int shear_steps = 0;  ///< explicit shear ramp steps (0: the weave's, scaled to the angle)
   /// The explicit drive of the evaluations: "fixed" (its rate held, explicit_adaptive_rate off:
   /// C a smooth function of the parameters, as an optimizer needs; a record that is not

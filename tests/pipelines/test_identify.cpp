@@ -123,7 +123,8 @@ wp::ModelCurve preload_stiffening(double p, double k) {
 TEST(IdentifyFit, CrossesALongValleyOfTwoCorrelatedParameters) {
   // Start 0.5x / 2x away, as the recovery study on the meso cell; four points 10-40 deg. The
   // RMS objective's cone about the zero residual stopped BOBYQA in this valley (k 8.7 % off after
-  // 21 evaluations); the mean square reaches it (5e-5 after 29).
+  // 21 evaluations); on the mean square it reaches it (5e-5 after 29), Levenberg-Marquardt on
+  // the residuals in 15.
   const double p = 0.95, k = 0.1;
   std::vector<wp::FitTarget> targets;
   const wp::ModelCurve truth = preload_stiffening(p, k);
@@ -135,13 +136,16 @@ TEST(IdentifyFit, CrossesALongValleyOfTwoCorrelatedParameters) {
   }
   const std::vector<wp::FitParameter> params = {parameter("p", 0.5 * p, 0.2, 3),
                                                 parameter("k", 2 * k, 0.03, 0.3)};
-  wp::FitOptions o;
-  o.max_evals = 40;
-  const wp::FitResult r = wp::fit_parameters(
-      params, targets,
-      [](const std::vector<double>& x) { return preload_stiffening(x[0], x[1]); }, o);
-  EXPECT_NEAR(r.values[0] / p, 1.0, 0.005) << r.stop_reason << " after " << r.evaluations.size();
-  EXPECT_NEAR(r.values[1] / k, 1.0, 0.005) << r.stop_reason << " after " << r.evaluations.size();
+  for (const auto method : {wp::FitMethod::bobyqa, wp::FitMethod::levenberg_marquardt}) {
+    wp::FitOptions o;
+    o.method = method;
+    o.max_evals = 40;
+    const wp::FitResult r = wp::fit_parameters(
+        params, targets,
+        [](const std::vector<double>& x) { return preload_stiffening(x[0], x[1]); }, o);
+    EXPECT_NEAR(r.values[0] / p, 1.0, 0.005) << to_string(method) << " " << r.stop_reason;
+    EXPECT_NEAR(r.values[1] / k, 1.0, 0.005) << to_string(method) << " " << r.stop_reason;
+  }
 }
 
 TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
@@ -156,6 +160,7 @@ TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
     return c;
   };
   wp::FitOptions o;
+  o.method = wp::FitMethod::bobyqa;
   o.max_evals = 30;
   const wp::FitResult r = wp::fit_parameters(params, targets, model, o);
   int failed = 0;
@@ -176,6 +181,79 @@ TEST(IdentifyFit, AFailedModelGetsThePenaltyUnlessItIsTheFirst) {
   } catch (const wovenform::common::NumericalError& e) {
     EXPECT_NE(std::string(e.what()).find("jammed"), std::string::npos) << e.what();
   }
+}
+
+/// Levenberg-Marquardt: a forward difference that lands where the model fails is taken on the
+/// other side, with the penalty recorded, and the fit goes on.
+TEST(IdentifyFit, ADifferenceWhereTheModelFailsIsTakenOnTheOtherSide) {
+  const auto targets = targets_of(power_tan(2.0, 1.5), {20, 40});
+  const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10)};
+  auto model = [](const std::vector<double>& x) {
+    wp::ModelCurve c = power_tan(x[0], 1.5);
+    if (x[0] > 1.05 && x[0] < 1.15) {  // a + 10 % from 1: jammed at 15 deg
+      c.ok = false, c.diagnosis = "jammed";
+      c.gamma_rad.resize(16), c.couple_Nmm.resize(16);
+    }
+    return c;
+  };
+  wp::FitOptions o;
+  o.max_evals = 30;
+  const wp::FitResult r = wp::fit_parameters(params, targets, model, o);
+  ASSERT_GE(r.evaluations.size(), 3u);
+  EXPECT_FALSE(r.evaluations[1].ok);
+  EXPECT_EQ(r.evaluations[1].error, o.failure_error);
+  EXPECT_NEAR(r.evaluations[2].values[0], std::exp(-0.1), 1e-12);  // the other side, in ln a
+  EXPECT_NEAR(r.values[0], 2.0, 0.01) << r.stop_reason;
+}
+
+/// C(gamma) = p tan(gamma)^0.8 (1 + k tan(gamma)^1.5) [N mm], every 0.5 deg: with k = 0.3,
+/// d ln C / d ln k = 0.02 / 0.06 / 0.12 / 0.19 at 10 / 20 / 30 / 40 deg, as the meso cell's
+/// compaction modulus (0.13 / 0.17 / 0.25 / 0.25) beside its pre-load (0.4-0.5).
+wp::ModelCurve preload_hardening(double p, double k) {
+  wp::ModelCurve c = preload_stiffening(p, 0);
+  for (std::size_t i = 0; i < c.gamma_rad.size(); ++i)
+    c.couple_Nmm[i] *= 1 + k * std::pow(std::tan(c.gamma_rad[i]), 1.5);
+  return c;
+}
+
+/// Levenberg-Marquardt through a model that scatters by +-0.3 % (deterministic in the
+/// parameters, as the meso cell's contact events are): a correlated pair within 2 %, and its
+/// sensitivity says how correlated they are.
+TEST(IdentifyFit, LeastSquaresSeeThroughAModelThatScatters) {
+  const double p = 0.95, k = 0.3;
+  const wp::ModelCurve truth = preload_hardening(p, k);
+  std::vector<wp::FitTarget> targets;
+  for (const double d : {10.0, 20.0, 30.0, 40.0}) {
+    wp::FitTarget x;
+    x.gamma_deg = d;
+    x.couple_Nmm = truth.couple_Nmm[static_cast<std::size_t>(2 * d)];
+    targets.push_back(x);
+  }
+  auto model = [](const std::vector<double>& x) {
+    wp::ModelCurve c = preload_hardening(x[0], x[1]);
+    const double s = std::sin(1e4 * x[0] + 3e4 * x[1]);  // a pseudo-random sign per point
+    for (std::size_t i = 0; i < c.couple_Nmm.size(); ++i)
+      c.couple_Nmm[i] *= 1 + 0.003 * std::sin(7.0 * static_cast<double>(i) + 1e3 * s);
+    return c;
+  };
+  const std::vector<wp::FitParameter> params = {parameter("p", 0.5 * p, 0.2, 3),
+                                                parameter("k", 2 * k, 0.09, 0.9)};
+  wp::FitOptions o;
+  o.max_evals = 30;
+  const wp::FitResult r = wp::fit_parameters(params, targets, model, o);
+  ASSERT_EQ(r.scatter_per_scatter.size(), 2u);
+  ASSERT_EQ(r.elasticity.size(), 4u);
+  // d ln C / d ln p = 1 at every point; d ln C / d ln k = k t^1.5 / (1 + k t^1.5): 0.02 at 10
+  // deg, 0.19 at 40 (the differences see the scatter: 0.003 sqrt 2 / 0.1 = 0.04)
+  EXPECT_NEAR(r.elasticity[0][0], 1.0, 0.1);
+  EXPECT_LT(std::abs(r.elasticity[0][1]), 0.1);
+  EXPECT_NEAR(r.elasticity[3][1], 0.19, 0.1);
+  // The errors within three times what the sensitivity says a 0.3 % scatter gives (p 0.2 %,
+  // k 2.0 % here, against 1 % and 8 % per % of scatter), and the pair correlated.
+  EXPECT_LT(std::abs(std::log(r.values[0] / p)), 3 * 0.003 * r.scatter_per_scatter[0]);
+  EXPECT_LT(std::abs(std::log(r.values[1] / k)), 3 * 0.003 * r.scatter_per_scatter[1]);
+  EXPECT_GT(std::abs(r.correlation[0][1]), 0.5);
+  EXPECT_LE(r.evaluations.size(), 30u);
 }
 
 /// A model that stops past the last fit point (a ramp to well beyond it, as on a fine cell) is
