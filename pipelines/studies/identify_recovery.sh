@@ -10,7 +10,8 @@
 # Usage: pipelines/studies/identify_recovery.sh [BUILD_DIR] [OUT_DIR] [MAX_EVALS] [POINTS] [FIT]
 #   POINTS: the fit angles, comma separated (default 20,40; the truth's shear goes to 45 deg)
 #   FIT: both (default) or pretension (K_comp_MPa kept at the truth, the pre-load alone fitted)
-# About 15-20 min on 2 cores (one shear test of the coarse cell per evaluation, ~30 s).
+# About 8 min on 2 cores (one shear test of the coarse cell per evaluation, 17-25 s; 21 evaluations
+# at 10,20,30,40 with the default Levenberg-Marquardt).
 set -euo pipefail
 build=${1:-build}
 out=${2:-out/identify_recovery}
