@@ -204,7 +204,8 @@ using UnitEvaluation = std::function<double(const std::vector<double>& u, Eigen:
 /// Levenberg-Marquardt on the residuals in the unit variables, within [0, 1] (a parameter at a
 /// bound that the step would push out is held there). The Jacobian by forward differences of
 /// step h (away from a bound; the other side when the model fails), recomputed after every
-/// accepted step. Stops when the error is below ftol_rms, when the step that would lower the
+/// accepted step, except the column of a parameter that the last step held at its bound (kept:
+/// its sign is checked again with the new residuals). Stops when the error is below ftol_rms, when the step that would lower the
 /// sum of squares is below xtol in every variable, or at max_evals. Keeps the last Jacobian and
 /// the evaluation it was taken at.
 void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
@@ -220,7 +221,8 @@ void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
   const Eigen::Index m = r.size();
   double ss = r.squaredNorm(), lambda = 1e-3;
   int base = used();
-  Eigen::MatrixXd J(m, n);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(m, n);
+  std::vector<bool> at_bound(static_cast<std::size_t>(n), false);  // held by the last step
   res.stop_reason = "MAXEVAL_REACHED";
   while (used() < budget) {
     if (std::sqrt(ss / static_cast<double>(m)) < o.ftol_rms) {
@@ -228,6 +230,7 @@ void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
       return;
     }
     for (Eigen::Index i = 0; i < n; ++i) {
+      if (at_bound[static_cast<std::size_t>(i)]) continue;
       if (used() >= budget) return;
       double step = u[i] + h[i] <= 1 ? h[i] : -h[i];
       std::vector<double> ui = u;
@@ -252,8 +255,9 @@ void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
       Eigen::VectorXd rhs = -g;
       for (Eigen::Index i = 0; i < n; ++i) {
         M(i, i) += lambda * std::max(A(i, i), 1e-12);
-        const bool held = (u[i] <= 0 && g[i] > 0) || (u[i] >= 1 && g[i] < 0) || A(i, i) == 0;
-        if (held) {
+        const bool bound = (u[i] <= 0 && g[i] > 0) || (u[i] >= 1 && g[i] < 0);
+        at_bound[static_cast<std::size_t>(i)] = bound;
+        if (bound || A(i, i) == 0) {
           M.row(i).setZero();
           M.col(i).setZero();
           M(i, i) = 1;

@@ -256,6 +256,27 @@ TEST(IdentifyFit, LeastSquaresSeeThroughAModelThatScatters) {
   EXPECT_LE(r.evaluations.size(), 30u);
 }
 
+/// Levenberg-Marquardt: a parameter that the data push beyond its bound is held there, its
+/// difference not taken again, while the other one is fitted.
+TEST(IdentifyFit, AParameterHeldAtItsBoundCostsNoMoreEvaluations) {
+  const auto targets = targets_of(power_tan(2.0, 1.5), {10, 20, 30, 40, 50});
+  const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 1.5),
+                                                parameter("b", 1.0, 0.3, 4)};
+  wp::FitOptions o;
+  o.max_evals = 60;
+  const wp::FitResult r = wp::fit_parameters(
+      params, targets, [](const std::vector<double>& x) { return power_tan(x[0], x[1]); }, o);
+  EXPECT_DOUBLE_EQ(r.values[0], 1.5) << r.stop_reason;
+  std::size_t first = 0;  // the first evaluation at the bound
+  while (first < r.evaluations.size() && r.evaluations[first].values[0] != 1.5) ++first;
+  ASSERT_LT(first, r.evaluations.size());
+  int off_bound = 0;
+  for (std::size_t k = first + 1; k < r.evaluations.size(); ++k)
+    off_bound += r.evaluations[k].values[0] != 1.5;
+  EXPECT_LE(off_bound, 1) << r.evaluations.size() << " evaluations, " << r.stop_reason;
+  EXPECT_LT(r.evaluations.size(), 30u) << r.stop_reason;
+}
+
 /// A model that stops past the last fit point (a ramp to well beyond it, as on a fine cell) is
 /// used up to there, and says where and why it stopped.
 TEST(IdentifyFit, AModelThatStopsPastThePointsIsUsedUpToThem) {
