@@ -23,6 +23,12 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(SuiteSparse REQUIRED)
 find_package(Gmsh REQUIRED)
+# MPI (Open MPI from Debian) spreads the meso load cases over the ranks of `mpirun -n N`
+# (common/mpi_ranks.hpp); a process not started by mpirun never touches it.
+option(WOVENFORM_MPI "Spread the meso load cases over MPI ranks (Open MPI)" ON)
+if(WOVENFORM_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+endif()
 
 # One warning set for every target of the project.
 add_library(wovenform_warnings INTERFACE)

@@ -2,13 +2,32 @@
 #include <omp.h>
 
 #include <iostream>
+#include <string>
 
 #include "common/errors.hpp"
+#include "common/mpi_ranks.hpp"
 #include "pipelines/commands.hpp"
+
+namespace {
+/// The exit code of a failure. Under MPI with several ranks: MPI ends normally when the others
+/// need nothing more from this rank (rank 0 has every case), else every rank is ended with the
+/// code (they would wait for this one). Only rank 0 reports bad input: every rank reads the same.
+int fail(int code, const std::string& what, bool every_rank) {
+  namespace wc = wovenform::common;
+  if (wc::ranks::root() || every_rank)
+    std::cerr << (wc::ranks::size() > 1 ? "wovenform (rank " + std::to_string(wc::ranks::rank()) +
+                                              "): "
+                                        : std::string("wovenform: "))
+              << what << "\n";
+  wc::ranks::end_after_failure(code);
+  return code;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   namespace wp = wovenform::pipelines;
   namespace wc = wovenform::common;
+  wc::ranks::init(argc, argv);
   CLI::App app{
       "wovenform: forming simulation of dry woven reinforcements (meso unit cell -> tables -> "
       "macro woven-cell explicit solver).\nUnits: mm, N, s, tonne, MPa; angles in degrees in "
@@ -27,20 +46,33 @@ int main(int argc, char** argv) {
   wp::add_run_command(app, global);
   wp::add_drape_command(app, global);
   wp::add_identify_command(app, global);
+  // Under mpirun only meso (and run's meso stage) spread their load cases over the ranks; the
+  // other commands would run once per rank into the same files.
+  for (const char* name : {"form", "mesh", "compare", "drape", "identify"})
+    app.get_subcommand(name)->preparse_callback([name](std::size_t) {
+      if (wc::ranks::size() > 1)
+        throw wc::InputError(std::string("`wovenform ") + name + "` runs as one process, not on " +
+                             std::to_string(wc::ranks::size()) +
+                             " MPI ranks; under mpirun, meso and run spread their load cases "
+                             "over the ranks");
+    });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : wc::exit_bad_input;
-  } catch (const wc::InputError& e) {
-    std::cerr << "wovenform: bad input: " << e.what() << "\n";
+    const int code = wc::ranks::root() ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 1);
+    if (code == 0) {
+      wc::ranks::finalize();
+      return 0;
+    }
+    wc::ranks::end_after_failure(wc::exit_bad_input);
     return wc::exit_bad_input;
+  } catch (const wc::InputError& e) {
+    return fail(wc::exit_bad_input, std::string("bad input: ") + e.what(), false);
   } catch (const wc::NumericalError& e) {
-    std::cerr << "wovenform: numerical failure: " << e.what() << "\n";
-    return wc::exit_numerical;
+    return fail(wc::exit_numerical, std::string("numerical failure: ") + e.what(), true);
   } catch (const std::exception& e) {
-    std::cerr << "wovenform: error: " << e.what() << "\n";
-    return wc::exit_other;
+    return fail(wc::exit_other, std::string("error: ") + e.what(), true);
   }
+  wc::ranks::finalize();
   return 0;
 }

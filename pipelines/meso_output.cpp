@@ -12,6 +12,7 @@
 #include "common/config.hpp"
 #include "common/directory_lock.hpp"
 #include "common/errors.hpp"
+#include "common/mpi_ranks.hpp"
 #include "common/stopwatch.hpp"
 #include "common/table_file.hpp"
 #include "meso/geometry/weave_spec.hpp"
@@ -104,6 +105,12 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
     throw common::InputError(weave_path, "/mesh", "a cell that fails the mesh checks",
                              "a valid cell (run `wovenform mesh` for cell.json)");
+  // Under mpirun the other ranks compute their share of the cases and send it to rank 0,
+  // which alone touches the output directory.
+  if (!common::ranks::root()) {
+    (void)wm::run_virtual_tests(cell.mesh, spec, o.threads, {}, {});
+    return nlohmann::json();
+  }
   // One run per directory: a second one would write the same files and cases under it.
   const common::DirectoryLock lock(out_dir);
   // What marks a finished run (summary.json, tables.h5) goes first: a run killed from here on
@@ -113,11 +120,13 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   for (const char* dir : {"tables_csv", "tables_partial_csv"})
     std::filesystem::remove_all(out_dir + "/" + dir);
   std::filesystem::create_directories(out_dir + "/cases");
+  const int n_ranks = common::ranks::size();
   if (!o.quiet)
     std::cout << "meso: " << weave.name << " (" << o.density << "): " << cell.checks.nodes
               << " nodes, " << cell.checks.hexahedra << " hexahedra; "
-              << spec.k_values.size() << " biaxial rays + shear on " << o.threads
-              << " threads\n" << std::flush;
+              << spec.k_values.size() << " biaxial rays + shear on "
+              << (n_ranks > 1 ? std::to_string(n_ranks) + " MPI ranks of " : std::string())
+              << o.threads << " threads\n" << std::flush;
   std::mutex io;
   // Finished cases of an earlier run into this directory with the same inputs are reused; each
   // case computed now is kept as soon as it ends.
@@ -173,6 +182,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   summary["dof"] = cases.empty() ? 0 : cases[0].dof;
   summary["mesh_time_s"] = mesh_s;
   summary["threads"] = o.threads;
+  summary["mpi_ranks"] = n_ranks;
   summary["method"] =
       spec.method == wm::VirtualTestMethod::newton
           ? "implicit Newton (UMFPACK on the exact element tangent + contact tangent), contact "

@@ -2,11 +2,13 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "common/atomic_file.hpp"
 #include "common/config.hpp"
 #include "common/directory_lock.hpp"
 #include "common/errors.hpp"
+#include "common/mpi_ranks.hpp"
 #include "common/stopwatch.hpp"
 #include "common/table_file.hpp"
 #include "pipelines/compare/dataset.hpp"
@@ -68,8 +70,13 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
   const PipelineInputs in = load_pipeline(pipeline_path);
   const nlohmann::json& p = in.doc;
   const std::string &weave = in.weave, &scene = in.scene;
-  const common::DirectoryLock lock(out_dir);       // one run per directory (a second one exits 2)
-  fs::remove(fs::path(out_dir) / "summary.json");  // the mark of a finished run goes first
+  // Under mpirun the other ranks only help with the meso stage: rank 0 writes everything.
+  const bool root = common::ranks::root();
+  std::optional<common::DirectoryLock> lock;
+  if (root) {
+    lock.emplace(out_dir);                           // one run per directory (a second one exits 2)
+    fs::remove(fs::path(out_dir) / "summary.json");  // the mark of a finished run goes first
+  }
   nlohmann::json summary;
   summary["input"] = pipeline_path;
   summary["stages"] = nlohmann::json::array();
@@ -95,7 +102,14 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
     } catch (const nlohmann::json::exception&) {  // a status or hash that is not a string
     }
   }
+  if (common::ranks::size() > 1) {  // rank 0's finding, for every rank
+    std::string r = reused ? "1" : "0";
+    common::ranks::broadcast(r);
+    reused = r == "1";
+    if (reused) common::ranks::mark_others_done();  // no meso stage: nothing to wait for
+  }
   if (!reused) run_meso(weave, cache.string(), mo);  // throws (exit 3) if a case fails
+  if (!root) return nlohmann::json();
   stage("tables", (reused ? "reused " : "computed ") + tables, seconds_since(t));
   summary["tables"] = tables;
   summary["tables_hash"] = hash;

@@ -9,7 +9,8 @@ set -euo pipefail
 core=(build-essential cmake pkg-config
       libeigen3-dev libsuitesparse-dev libopenblas-dev
       libgmsh-dev gmsh libhdf5-dev nlohmann-json3-dev
-      libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev calculix-ccx libnlopt-cxx-dev)
+      libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev calculix-ccx libnlopt-cxx-dev
+      libopenmpi-dev openmpi-bin)
 optional=(hdf5-tools)
 
 want=("${core[@]}")

@@ -8,6 +8,9 @@ foreach(part common meso macro pipelines)
     target_compile_definitions(test_${part} PRIVATE
       WOVENFORM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
       WOVENFORM_BINARY="$<TARGET_FILE:wovenform>")
+    if(WOVENFORM_MPI)
+      target_compile_definitions(test_${part} PRIVATE WOVENFORM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
     add_dependencies(test_${part} wovenform)
     gtest_discover_tests(test_${part} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()

@@ -6,13 +6,17 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/mpi_ranks.hpp"
 #include "common/stopwatch.hpp"
+#include "common/table1d.hpp"
 #include "common/tension_potential.hpp"
 #include "meso/mesh/mesh_symmetry.hpp"
 #include "meso/solver/macro_loads.hpp"
+#include "meso/virtual_tests/load_case_record.hpp"
 #include "meso/virtual_tests/ray_potential.hpp"
 
 namespace wovenform::meso {
@@ -462,6 +466,37 @@ LoadCaseResult mirrored(const LoadCaseResult& src, double k) {
   r.wall_s = r.assembly_s = r.factorization_s = r.solve_s = r.contact_search_s = 0;
   return r;
 }
+
+/// The MPI messages of the load cases: rank 0's list of the cases to compute, and each other
+/// rank's results as their exact records (load_case_record: the same bits as computed here).
+constexpr int case_tag = 17;
+
+std::vector<int> broadcast_cases(const std::vector<int>& todo) {
+  nlohmann::json j = todo;
+  std::string text = j.dump();
+  common::ranks::broadcast(text);
+  return nlohmann::json::parse(text).get<std::vector<int>>();
+}
+
+void send_case(int idx, const LoadCaseResult& r, const std::string& input_error) {
+  nlohmann::json j = {{"index", idx}, {"input_error", input_error}};
+  if (input_error.empty()) j["record"] = load_case_record(r);
+  common::ranks::send(0, case_tag, j.dump());
+}
+
+/// False when no case came within the ranks' timeout.
+bool receive_case(int n_cases, int& idx, LoadCaseResult& r, std::string& input_error) {
+  int from = -1;
+  std::string text;
+  if (!common::ranks::receive(case_tag, common::ranks::timeout_s(), from, text)) return false;
+  const auto j = nlohmann::json::parse(text);
+  idx = j.at("index").get<int>();
+  if (idx < 0 || idx > n_cases) throw std::logic_error("meso: a rank sent an unknown load case");
+  input_error = j.at("input_error").get<std::string>();
+  if (input_error.empty())
+    r = load_case_from_record(j.at("record"), "load case from MPI rank " + std::to_string(from));
+  return true;
+}
 }  // namespace
 
 std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const VirtualTestSpec& spec,
@@ -488,24 +523,37 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
     if (r) out[idx] = std::move(*r);
     return r.has_value();
   };
+  auto idx_name = [&](int idx) { return idx == nk ? std::string("shear") : k_name(spec.k_values[idx]); };
+  // Rank 0 decides what is computed (the finished cases it finds) and tells the others.
+  const int n_ranks = common::ranks::size(), me = common::ranks::rank();
   std::vector<int> todo;
-  if (!take_finished(nk)) todo.push_back(nk);  // the shear case is the longest: start it first
-  for (int i = 0; i < nk; ++i)
-    if (source[i] < 0 && !take_finished(i)) todo.push_back(i);
+  if (me == 0) {
+    if (!take_finished(nk)) todo.push_back(nk);  // the shear case is the longest: start it first
+    for (int i = 0; i < nk; ++i)
+      if (source[i] < 0 && !take_finished(i)) todo.push_back(i);
+  }
+  if (n_ranks > 1) todo = broadcast_cases(todo);
+  // With several ranks the shear, the critical path, has rank 0 to itself, and the rays go round
+  // the others.
+  std::vector<int> mine, owner(todo.size(), 0);
+  for (std::size_t c = 0, ray = 0; c < todo.size(); ++c) {
+    if (n_ranks > 1 && todo[c] != nk) owner[c] = 1 + static_cast<int>(ray++ % (n_ranks - 1));
+    if (owner[c] == me) mine.push_back(todo[c]);
+  }
   std::vector<std::string> keep_error(nk + 1);
   common::WorkSharing sharing;
   const int nt = std::max(threads, 1);
   std::atomic<int> next{0}, left{0};
-  const int n_todo = static_cast<int>(todo.size());
+  const int n_mine = static_cast<int>(mine.size());
 #pragma omp parallel num_threads(nt)
   {
-    for (int c; (c = next++) < n_todo;) {
-      const int idx = todo[c];
+    for (int c; (c = next++) < n_mine;) {
+      const int idx = mine[c];
       try {
         out[idx] = idx == nk ? run_shear(mesh, spec, progress, &sharing)
                              : run_biaxial(mesh, spec, spec.k_values[idx], progress, &sharing);
         // Kept at once: a run killed while the other cases go on has it for its rerun.
-        if (out[idx].ok && reuse.finished) {
+        if (me == 0 && out[idx].ok && reuse.finished) {
           try {
             reuse.finished(out[idx]);
           } catch (const std::exception& e) {  // no exception may leave the parallel region
@@ -524,6 +572,42 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
       sharing.stop();
     else
       sharing.serve();
+  }
+  if (n_ranks > 1) {
+    if (me != 0) {  // this rank's cases to rank 0, which writes the outputs
+      for (const int idx : mine) send_case(idx, out[idx], input_error[idx]);
+      common::ranks::mark_others_done();
+      return {};
+    }
+    std::set<int> waiting;
+    for (std::size_t c = 0; c < todo.size(); ++c)
+      if (owner[c] != 0) waiting.insert(todo[c]);
+    while (!waiting.empty()) {
+      int idx = -1;
+      LoadCaseResult r;
+      std::string error;
+      if (!receive_case(nk, idx, r, error)) {
+        std::string names;
+        for (const int w : waiting) names += (names.empty() ? "" : ", ") + idx_name(w);
+        throw common::NumericalError(
+            "meso: the load cases " + names + " of the other MPI ranks did not come within " +
+            common::to_string_g(common::ranks::timeout_s()) +
+            " s (WOVENFORM_RANK_TIMEOUT_S): a rank was killed or hangs");
+      }
+      waiting.erase(idx);
+      input_error[idx] = error;
+      if (error.empty()) {
+        out[idx] = std::move(r);
+        if (out[idx].ok && reuse.finished) {
+          try {
+            reuse.finished(out[idx]);
+          } catch (const std::exception& e) {
+            keep_error[idx] = e.what();
+          }
+        }
+      }
+    }
+    common::ranks::mark_others_done();
   }
   for (const auto& e : input_error)
     if (!e.empty()) throw common::InputError(e);
