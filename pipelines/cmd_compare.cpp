@@ -33,7 +33,7 @@ void add_compare_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--speed-study", opt->speed_study,
                 "also run the speed-against-error study (picture frame, bias extension, square box; 3 mesh "
                 "sizes each, one thread; a few minutes)");
-  cmd->add_option("-o,--out", opt->out, "output directory (default out/compare)");
+  add_output_option(*cmd, opt->out);
   cmd->callback([opt, &global] {
     if (opt->data.empty() && !opt->simulate && !opt->speed_study)
       throw common::InputError("compare: give --data DATASET, --simulate or --speed-study");

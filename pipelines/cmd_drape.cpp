@@ -21,7 +21,7 @@ void add_drape_command(CLI::App& app, const GlobalOptions& global) {
                                      "with --compare-form FORM_DIR also drape_vs_form.json and "
                                      "drape_vs_form.png (maps side by side, difference).");
   cmd->add_option("SCENE", opt->scene, "scene file (JSON)")->required();
-  cmd->add_option("-o,--output", opt->out, "output directory")->capture_default_str();
+  add_output_option(*cmd, opt->out);
   cmd->add_option("--compare-form", opt->form,
                   "output directory of `wovenform form` on the same scene");
   cmd->callback([opt, &global] {

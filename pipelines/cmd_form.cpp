@@ -18,7 +18,7 @@ void add_form_command(CLI::App& app, const GlobalOptions& global) {
       "Kinds: square_box, hemisphere, picture_frame, bias_extension, general (data/schemas/scene.schema.json).\n"
       "Writes DIR/summary.json, history.csv, elements.csv, result.xdmf + result.h5 (ParaView), shear_angle.png.");
   cmd->add_option("SCENE", opt->scene, "scene file (JSON)")->required();
-  cmd->add_option("-o,--output", opt->out, "output directory")->capture_default_str();
+  add_output_option(*cmd, opt->out);
   cmd->callback([opt, &global] {
     const auto s = run_form(opt->scene, opt->out, global.threads, global.quiet);
     if (!global.quiet)

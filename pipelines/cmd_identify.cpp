@@ -55,7 +55,7 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global) {
                   "lm (default: Levenberg-Marquardt on the log ratios, with the parameters' "
                   "sensitivity at the end) or bobyqa (NLopt's LN_BOBYQA)")
       ->check(CLI::IsMember({"lm", "bobyqa"}));
-  cmd->add_option("-o,--output", opt->out, "output directory (default out/identify)");
+  add_output_option(*cmd, opt->out);
   // Hidden: the explicit shear ramp's steps (tests use it for short runs).
   cmd->add_option("--shear-steps", opt->run.shear_steps,
                   "steps of the explicit shear ramp (default: the weave's, per degree)")

@@ -23,7 +23,7 @@ void add_mesh_command(CLI::App& app, const GlobalOptions& global) {
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("mesh", "unit-cell geometry and hexahedral periodic mesh of a weave");
   cmd->add_option("weave", opt->weave, "weave description (data/weaves/*.json)")->required();
-  cmd->add_option("-o,--out", opt->out, "output directory (default out/mesh)");
+  add_output_option(*cmd, opt->out);
   cmd->add_option("--density", opt->density, "mesh density: coarse, default (as in the file), fine")
       ->check(CLI::IsMember({"coarse", "default", "fine"}));
   cmd->callback([opt, &global] {

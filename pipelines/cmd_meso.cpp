@@ -15,7 +15,7 @@ void add_meso_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
       "meso", "virtual tests on the unit cell (biaxial k-sweep, in-plane shear) -> tables.h5");
   cmd->add_option("weave", opt->weave, "weave description (data/weaves/*.json)")->required();
-  cmd->add_option("-o,--out", opt->out, "output directory (default out/meso)");
+  add_output_option(*cmd, opt->out);
   cmd->add_option("--density", opt->density, "mesh density: coarse, default (as in the file), fine")
       ->check(CLI::IsMember({"coarse", "default", "fine"}));
   cmd->callback([opt, &global] {

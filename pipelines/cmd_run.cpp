@@ -14,7 +14,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand("run", "weave -> tables -> forming -> comparison in one command");
   cmd->add_option("pipeline", opt->pipeline, "pipeline description (data/pipelines/*.json)")
       ->required();
-  cmd->add_option("-o,--out", opt->out, "output directory (default out/run)");
+  add_output_option(*cmd, opt->out);
   cmd->callback([opt, &global] { run_pipeline(opt->pipeline, opt->out, global.threads, global.quiet); });
 }
 

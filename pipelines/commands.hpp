@@ -6,11 +6,16 @@
 
 namespace wovenform::pipelines {
 
-/// Flags common to every subcommand.
+/// Flags common to every subcommand, given before it or after it (the app falls through).
 struct GlobalOptions {
   int threads = 0;     ///< 0: OpenMP default
   bool quiet = false;  ///< no progress lines
 };
+
+/// The output directory of a subcommand, the same on every one: `-o DIR` / `--output DIR` (the
+/// default, dir's value on entry, shown in --help), and `--out DIR`, the older name of meso,
+/// mesh, compare and run, kept hidden so that scripts written for it still work.
+void add_output_option(CLI::App& cmd, std::string& dir);
 
 void add_form_command(CLI::App& app, const GlobalOptions& global);
 void add_mesh_command(CLI::App& app, const GlobalOptions& global);
