@@ -166,16 +166,18 @@ void write_tables_csv(const std::string& dir, const MaterialTables& t) {
       w.row({g[i], g[i] * 180.0 / pi, t.c_Nmm.values()[i]});
     w.commit();
   }
-  nlohmann::json meta = {
-      {"warp_spacing_mm", t.warp_spacing_mm},
-      {"weft_spacing_mm", t.weft_spacing_mm},
-      {"units", units_text},
-      {"tension",
-       {{"below", outside_name(t.t11_N.below())}, {"above", outside_name(t.t11_N.above())}}},
-      {"shear",
-       {{"below", outside_name(t.c_Nmm.below())}, {"above", outside_name(t.c_Nmm.above())}}},
-      {"provenance", t.provenance}};
-  write_text_atomic(d + "tables.json", meta.dump(2) + "\n");
+  write_text_atomic(d + "tables.json", tables_json(t).dump(2) + "\n");
+}
+
+nlohmann::json tables_json(const MaterialTables& t) {
+  return {{"warp_spacing_mm", t.warp_spacing_mm},
+          {"weft_spacing_mm", t.weft_spacing_mm},
+          {"units", units_text},
+          {"tension",
+           {{"below", outside_name(t.t11_N.below())}, {"above", outside_name(t.t11_N.above())}}},
+          {"shear",
+           {{"below", outside_name(t.c_Nmm.below())}, {"above", outside_name(t.c_Nmm.above())}}},
+          {"provenance", t.provenance}};
 }
 
 MaterialTables read_tables_csv(const std::string& dir) {

@@ -12,6 +12,7 @@
 /// CSV export in a directory: tension.csv (eps_warp,eps_weft,T11_N,T22_N; warp index outer),
 /// shear.csv (gamma_rad,shear_angle_deg,C_Nmm), and tables.json for what CSV cannot hold
 /// (spacings, outside policies, provenance).
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ void write_tables_h5(const std::string& path, const MaterialTables& t);
 MaterialTables read_tables_h5(const std::string& path);
 /// dir/tension.csv, dir/shear.csv, dir/tables.json (each atomic); dir must exist.
 void write_tables_csv(const std::string& dir, const MaterialTables& t);
+/// What tables.json holds (write_tables_csv): spacings, units, outside policies, provenance.
+nlohmann::json tables_json(const MaterialTables& t);
 /// Inverse of write_tables_csv; the grids must be uniform (InputError saying so if not).
 MaterialTables read_tables_csv(const std::string& dir);
 
