@@ -24,5 +24,6 @@ void add_meso_command(CLI::App& app, const GlobalOptions& global);
 void add_run_command(CLI::App& app, const GlobalOptions& global);
 void add_drape_command(CLI::App& app, const GlobalOptions& global);
 void add_identify_command(CLI::App& app, const GlobalOptions& global);
+void add_check_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace wovenform::pipelines

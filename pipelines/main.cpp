@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   wp::add_run_command(app, global);
   wp::add_drape_command(app, global);
   wp::add_identify_command(app, global);
+  wp::add_check_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
