@@ -351,6 +351,7 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
       "tool loads";
   s["kind"] = scene.kind;
   s["scene"] = scene.file;
+  s["effective_input"] = scene.input;  // validated, defaults filled in (wovenform check)
   s["tool"] = d.tool;
   s["nodes"] = net.x.size();
   s["elements"] = nc;

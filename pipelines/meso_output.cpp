@@ -164,6 +164,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
                     "exchanged)\n", c.name.c_str(), c.mirror_of.c_str());
   nlohmann::json summary;
   summary["input"] = weave_path;
+  summary["effective_input"] = doc;  // validated, defaults and overrides in (wovenform check)
   summary["input_hash"] = meso_input_hash(weave_path, o);
   summary["weave"] = weave.name;
   summary["density"] = o.density;

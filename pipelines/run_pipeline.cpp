@@ -72,6 +72,7 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
   fs::remove(fs::path(out_dir) / "summary.json");  // the mark of a finished run goes first
   nlohmann::json summary;
   summary["input"] = pipeline_path;
+  summary["effective_input"] = p;  // validated, defaults filled in (wovenform check)
   summary["stages"] = nlohmann::json::array();
   auto stage = [&](const std::string& name, const std::string& line, double s) {
     summary["stages"].push_back({{"stage", name}, {"detail", line}, {"wall_time_s", s}});

@@ -792,6 +792,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
 
   json summary;
   summary["input"] = weave_path;
+  // the weave the evaluations start from: validated, defaults and identify's shear settings in
+  summary["effective_input"] = doc;
   summary["dataset"] = data.name;
   summary["density"] = o.density;
   summary["drive"] = o.drive;

@@ -63,6 +63,11 @@ TEST(DrapeCommand, FlatMouldZeroShearEverywhere) {
   for (const char* f : {"summary.json", "elements.csv", "result.xdmf", "result.h5",
                         "shear_angle.png", "locking_exceedance.png"})
     EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  // the scene as validated, its defaults filled in
+  std::ifstream in(d / "out/summary.json");
+  const json written = json::parse(in);
+  EXPECT_EQ(written["effective_input"]["drape"]["tool"], "mould");
+  EXPECT_TRUE(written["effective_input"]["solver"].contains("time_step_factor"));
 }
 
 TEST(DrapeCommand, CylinderMouldZeroShear) {

@@ -418,6 +418,9 @@ TEST(IdentifyCommand, FirstEvaluationThatFailsExits3) {
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_EQ(s["status"], "failed");
   EXPECT_EQ(s["evaluations"], 1);
+  // the weave the evaluations started from: identify's shear ramp in it, the defaults filled
+  EXPECT_EQ(s["effective_input"]["virtual_tests"]["explicit_steps_shear"], 1000);
+  EXPECT_TRUE(s["effective_input"]["virtual_tests"].contains("explicit_hold_fraction"));
   EXPECT_FALSE(fs::exists(d + "/out/identified_weave.json"));
 }
 

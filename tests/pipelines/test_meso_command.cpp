@@ -130,6 +130,10 @@ TEST(MesoCommand, FlaggedShearGoesPastTheSnapAndMarksItsDynamicRecords) {
   std::ifstream in(d + "/out/summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_EQ(s["status"], "ok");
+  // the weave as the cases ran it: the file's values, the schema's defaults
+  EXPECT_EQ(s["effective_input"]["virtual_tests"]["explicit_shear_when_dynamic"], "flag");
+  EXPECT_EQ(s["effective_input"]["virtual_tests"]["shear_max_deg"], 24);
+  EXPECT_TRUE(s["effective_input"]["virtual_tests"].contains("explicit_hold_fraction"));
   const nlohmann::json* shear = nullptr;
   for (const auto& c : s["load_cases"])
     if (c["name"] == "shear") shear = &c;
@@ -254,6 +258,8 @@ TEST(RunCommand, ComputesThenReusesTheCachedTables) {
     std::ifstream sin(out + "/summary.json");
     const nlohmann::json s = nlohmann::json::parse(sin);
     EXPECT_EQ(s["tables_reused"].get<bool>(), pass == 1);
+    EXPECT_EQ(s["effective_input"]["cache_dir"], "cache");  // the schema's default
+    EXPECT_EQ(s["effective_input"]["density"], "coarse");
     EXPECT_TRUE(fs::exists(out + "/compare/compare.json"));
   }
 }
