@@ -46,9 +46,10 @@ int main(int argc, char** argv) {
   wp::add_run_command(app, global);
   wp::add_drape_command(app, global);
   wp::add_identify_command(app, global);
+  wp::add_check_command(app, global);
   // Under mpirun only meso (and run's meso stage) spread their load cases over the ranks; the
   // other commands would run once per rank into the same files.
-  for (const char* name : {"form", "mesh", "compare", "drape", "identify"})
+  for (const char* name : {"form", "mesh", "compare", "drape", "identify", "check"})
     app.get_subcommand(name)->preparse_callback([name](std::size_t) {
       if (wc::ranks::size() > 1)
         throw wc::InputError(std::string("`wovenform ") + name + "` runs as one process, not on " +
