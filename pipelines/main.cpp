@@ -47,14 +47,14 @@ int main(int argc, char** argv) {
   wp::add_drape_command(app, global);
   wp::add_identify_command(app, global);
   wp::add_check_command(app, global);
-  // Under mpirun only meso (and run's meso stage) spread their load cases over the ranks; the
-  // other commands would run once per rank into the same files.
-  for (const char* name : {"form", "mesh", "compare", "drape", "identify", "check"})
+  // Under mpirun meso (and run's meso stage) spread their load cases over the ranks, identify
+  // its evaluations; the other commands would run once per rank into the same files.
+  for (const char* name : {"form", "mesh", "compare", "drape", "check"})
     app.get_subcommand(name)->preparse_callback([name](std::size_t) {
       if (wc::ranks::size() > 1)
         throw wc::InputError(std::string("`wovenform ") + name + "` runs as one process, not on " +
                              std::to_string(wc::ranks::size()) +
-                             " MPI ranks; under mpirun, meso and run spread their load cases "
+                             " MPI ranks; under mpirun, meso, run and identify spread their work "
                              "over the ranks");
     });
   try {

@@ -23,11 +23,13 @@
 #include "common/csv.hpp"
 #include "common/directory_lock.hpp"
 #include "common/errors.hpp"
+#include "common/mpi_ranks.hpp"
 #include "common/stopwatch.hpp"
 #include "common/table1d.hpp"
 #include "common/work_sharing.hpp"
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/mesh/cell_mesh.hpp"
+#include "meso/virtual_tests/load_case_record.hpp"
 #include "meso/virtual_tests/virtual_tests.hpp"
 
 namespace wovenform::pipelines {
@@ -197,9 +199,15 @@ Eigen::VectorXd log_ratios(const std::vector<double>& couple_Nmm,
   return r;
 }
 
-/// One evaluation at the unit variables u: its error, and its residuals (ok) or none (failed).
-using UnitEvaluation = std::function<double(const std::vector<double>& u, Eigen::VectorXd& r,
-                                            bool& ok)>;
+/// One evaluation at the unit variables u: its error, and its residuals (ok) or none (failed);
+/// with `given`, the model's curve computed elsewhere (a batch) in `given_wall_s`.
+using UnitEvaluation =
+    std::function<double(const std::vector<double>& u, Eigen::VectorXd& r, bool& ok,
+                         const ModelCurve* given, double given_wall_s)>;
+/// Several points at once (FitOptions::batch_model through the unit map): their curves and the
+/// wall time of each; empty when there is no batch model.
+using UnitBatch = std::function<std::vector<std::pair<ModelCurve, double>>(
+    const std::vector<std::vector<double>>& u)>;
 
 /// Levenberg-Marquardt on the residuals in the unit variables, within [0, 1] (a parameter at a
 /// bound that the step would push out is held there). The Jacobian by forward differences of
@@ -210,14 +218,14 @@ using UnitEvaluation = std::function<double(const std::vector<double>& u, Eigen:
 /// the evaluation it was taken at.
 void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
                          const std::vector<double>& xtol, const FitOptions& o,
-                         const UnitEvaluation& evaluate, FitResult& res,
+                         const UnitEvaluation& evaluate, const UnitBatch& batch, FitResult& res,
                          Eigen::MatrixXd& jacobian) {
   const auto n = static_cast<Eigen::Index>(u.size());
   const int budget = std::max(o.max_evals, 1);
   auto used = [&] { return static_cast<int>(res.evaluations.size()); };
   Eigen::VectorXd r;
   bool ok = false;
-  evaluate(u, r, ok);  // the first: throws when it fails
+  evaluate(u, r, ok, nullptr, 0);  // the first: throws when it fails
   const Eigen::Index m = r.size();
   double ss = r.squaredNorm(), lambda = 1e-3;
   int base = used();
@@ -229,19 +237,34 @@ void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
       res.stop_reason = "FTOL_REACHED";
       return;
     }
+    // The differences' points, computed at once when there is a batch model (MPI ranks).
+    std::vector<Eigen::Index> cols;
+    std::vector<std::vector<double>> points;
     for (Eigen::Index i = 0; i < n; ++i) {
       if (at_bound[static_cast<std::size_t>(i)]) continue;
-      if (used() >= budget) return;
-      double step = u[i] + h[i] <= 1 ? h[i] : -h[i];
+      if (used() + static_cast<int>(points.size()) >= budget) break;
       std::vector<double> ui = u;
-      ui[i] += step;
+      ui[i] += u[i] + h[i] <= 1 ? h[i] : -h[i];
+      cols.push_back(i);
+      points.push_back(std::move(ui));
+    }
+    std::vector<std::pair<ModelCurve, double>> computed;
+    if (batch && points.size() > 1) computed = batch(points);
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      const Eigen::Index i = cols[c];
+      if (used() >= budget) return;
+      double step = points[c][i] - u[i];
+      std::vector<double> ui = points[c];
       Eigen::VectorXd ri;
       bool oki = false;
-      evaluate(ui, ri, oki);
+      if (c < computed.size())
+        evaluate(ui, ri, oki, &computed[c].first, computed[c].second);
+      else
+        evaluate(ui, ri, oki, nullptr, 0);
       if (!oki && u[i] - step >= 0 && u[i] - step <= 1 && used() < budget) {
         step = -step;
         ui[i] = u[i] + step;
-        evaluate(ui, ri, oki);
+        evaluate(ui, ri, oki, nullptr, 0);
       }
       J.col(i) = oki ? Eigen::VectorXd((ri - r) / step) : Eigen::VectorXd::Zero(m);
     }
@@ -277,7 +300,7 @@ void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
       }
       Eigen::VectorXd rt;
       bool okt = false;
-      evaluate(ut, rt, okt);
+      evaluate(ut, rt, okt, nullptr, 0);
       if (okt && rt.squaredNorm() < ss) {
         u = ut, r = rt, ss = rt.squaredNorm(), base = used();
         lambda = std::max(0.3 * lambda, 1e-9);
@@ -310,13 +333,19 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
     h[i] = std::min(o.fd_step_rel * scale, 0.5);
     dlnx_du[i] = 1 / scale;  // d ln x / du (linear: at the initial value)
   }
-  auto evaluate = [&](const std::vector<double>& u, Eigen::VectorXd& r, bool& ok) -> double {
+  auto values_of = [&](const std::vector<double>& u) {
+    std::vector<double> v;
+    for (unsigned i = 0; i < n; ++i)  // the start exactly as given, not through the unit map
+      v.push_back(u[i] == u0[i] ? params[i].initial : from_unit(params[i], u[i]));
+    return v;
+  };
+  auto evaluate = [&](const std::vector<double>& u, Eigen::VectorXd& r, bool& ok,
+                      const ModelCurve* given, double given_wall_s) -> double {
     Evaluation e;
     e.index = static_cast<int>(res.evaluations.size()) + 1;
-    for (unsigned i = 0; i < n; ++i)  // the start exactly as given, not through the unit map
-      e.values.push_back(u[i] == u0[i] ? params[i].initial : from_unit(params[i], u[i]));
+    e.values = values_of(u);
     const auto te = common::Clock::now();
-    const ModelCurve curve = model(e.values);
+    const ModelCurve curve = given ? *given : model(e.values);
     e.ok = curve.ok;
     e.diagnosis = curve.diagnosis;
     if (curve.ok) {
@@ -332,7 +361,7 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
       e.couple_Nmm.assign(targets.size(), nan);
       if (e.diagnosis.empty()) e.diagnosis = "the model failed";
     }
-    e.wall_s = common::seconds_since(te);
+    e.wall_s = given ? given_wall_s : common::seconds_since(te);
     res.evaluations.push_back(e);
     if (e.ok && (res.best == 0 || e.error < res.error)) {
       res.best = e.index;
@@ -351,7 +380,14 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
 
   if (o.method == FitMethod::levenberg_marquardt) {
     Eigen::MatrixXd J;
-    levenberg_marquardt(u0, h, xtol, o, evaluate, res, J);
+    UnitBatch batch;
+    if (o.batch_model)
+      batch = [&](const std::vector<std::vector<double>>& us) {
+        std::vector<std::vector<double>> vs;
+        for (const auto& u : us) vs.push_back(values_of(u));
+        return o.batch_model(vs);
+      };
+    levenberg_marquardt(u0, h, xtol, o, evaluate, batch, res, J);
     if (J.size() > 0) {
       // In ln x: d r / d ln x = (d r / du) / (d ln x / du).
       for (unsigned i = 0; i < n; ++i) J.col(i) /= dlnx_du[i];
@@ -386,7 +422,7 @@ FitResult fit_parameters(const std::vector<FitParameter>& params,
     try {
       Eigen::VectorXd r;
       bool ok = false;
-      const double rms = evaluate(u, r, ok);
+      const double rms = evaluate(u, r, ok, nullptr, 0);
       return rms * rms;
     } catch (...) {
       model_error = std::current_exception();
@@ -641,6 +677,115 @@ json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr
 }  // namespace
 
 namespace {
+/// identify on MPI ranks: rank 0 runs the fit and sends the other ranks parameter vectors to
+/// evaluate (each Jacobian's differences at once); their curves come back exact (hexadecimal
+/// doubles), so the fit is the one process's, evaluation for evaluation.
+constexpr int eval_request_tag = 21, eval_reply_tag = 22;
+
+json exact_array(const std::vector<double>& v) {
+  json a = json::array();
+  for (const double x : v) a.push_back(meso::exact_double_text(x));
+  return a;
+}
+std::vector<double> from_exact_array(const json& a) {
+  std::vector<double> v;
+  for (const auto& x : a) v.push_back(meso::exact_double_from_text(x, "MPI rank message", ""));
+  return v;
+}
+
+json curve_message(const ModelCurve& c, double wall_s) {
+  json q = json::array();
+  for (const bool b : c.quasi_static) q.push_back(b);
+  return {{"ok", c.ok},
+          {"diagnosis", c.diagnosis},
+          {"gamma_rad", exact_array(c.gamma_rad)},
+          {"couple_Nmm", exact_array(c.couple_Nmm)},
+          {"quasi_static", q},
+          {"kinetic_share", exact_array(c.kinetic_share)},
+          {"damping_share", exact_array(c.damping_share)},
+          {"hourglass_share", exact_array(c.hourglass_share)},
+          {"wall_s", meso::exact_double_text(wall_s)}};
+}
+ModelCurve curve_from_message(const json& j, double& wall_s) {
+  ModelCurve c;
+  c.ok = j.at("ok").get<bool>();
+  c.diagnosis = j.at("diagnosis").get<std::string>();
+  c.gamma_rad = from_exact_array(j.at("gamma_rad"));
+  c.couple_Nmm = from_exact_array(j.at("couple_Nmm"));
+  for (const auto& b : j.at("quasi_static")) c.quasi_static.push_back(b.get<bool>());
+  c.kinetic_share = from_exact_array(j.at("kinetic_share"));
+  c.damping_share = from_exact_array(j.at("damping_share"));
+  c.hourglass_share = from_exact_array(j.at("hourglass_share"));
+  wall_s = meso::exact_double_from_text(j.at("wall_s"), "MPI rank message", "/wall_s");
+  return c;
+}
+
+/// The other ranks' loop: evaluate what rank 0 sends until it says stop.
+void serve_model_evaluations(const ShearModel& model) {
+  while (true) {
+    int from = -1;
+    std::string text;
+    if (!common::ranks::receive(eval_request_tag, common::ranks::timeout_s(), from, text))
+      throw common::NumericalError("identify: no word from MPI rank 0 within " +
+                                   to_string_g(common::ranks::timeout_s()) + " s");
+    if (text == "stop") break;
+    const auto t = common::Clock::now();
+    json reply;
+    try {
+      const ModelCurve c = model(from_exact_array(json::parse(text).at("values")));
+      reply = curve_message(c, common::seconds_since(t));
+    } catch (const common::NumericalError& e) {
+      reply = {{"numerical_error", e.what()}};
+    } catch (const std::exception& e) {
+      reply = {{"error", e.what()}};
+    }
+    common::ranks::send(0, eval_reply_tag, reply.dump());
+  }
+  common::ranks::mark_others_done();
+}
+
+/// Rank 0: the points at once, one on each rank (the first here), in rounds of the ranks.
+std::vector<std::pair<ModelCurve, double>> evaluate_on_ranks(
+    const ShearModel& model, const std::vector<std::vector<double>>& points) {
+  const int n_ranks = common::ranks::size();
+  std::vector<std::pair<ModelCurve, double>> out(points.size());
+  for (std::size_t first = 0; first < points.size(); first += static_cast<std::size_t>(n_ranks)) {
+    const std::size_t last = std::min(points.size(), first + static_cast<std::size_t>(n_ranks));
+    for (std::size_t k = first + 1; k < last; ++k)
+      common::ranks::send(static_cast<int>(k - first), eval_request_tag,
+                          json{{"values", exact_array(points[k])}}.dump());
+    const auto t = common::Clock::now();
+    out[first].first = model(points[first]);
+    out[first].second = common::seconds_since(t);
+    for (std::size_t got = first + 1; got < last; ++got) {
+      int from = -1;
+      std::string text;
+      if (!common::ranks::receive(eval_reply_tag, common::ranks::timeout_s(), from, text))
+        throw common::NumericalError("identify: an evaluation of MPI rank(s) 1.." +
+                                     std::to_string(last - first - 1) + " did not come within " +
+                                     to_string_g(common::ranks::timeout_s()) +
+                                     " s (WOVENFORM_RANK_TIMEOUT_S): a rank was killed or hangs");
+      const json j = json::parse(text);
+      if (j.contains("numerical_error"))
+        throw common::NumericalError(j["numerical_error"].get<std::string>());
+      if (j.contains("error")) throw std::runtime_error(j["error"].get<std::string>());
+      const std::size_t k = first + static_cast<std::size_t>(from);
+      out[k].first = curve_from_message(j, out[k].second);
+    }
+  }
+  return out;
+}
+
+/// Rank 0 after the fit: the other ranks' loops end.
+void stop_model_servers() {
+  if (common::ranks::size() < 2) return;
+  for (int r = 1; r < common::ranks::size(); ++r)
+    common::ranks::send(r, eval_request_tag, "stop");
+  common::ranks::mark_others_done();
+}
+}  // namespace
+
+namespace {
 /// The fit's sensitivity (Levenberg-Marquardt's last Jacobian) for the summaries; null without.
 json sensitivity_json(const FitResult& fit, const std::vector<FitParameter>& params,
                       const std::vector<FitTarget>& targets) {
@@ -737,6 +882,13 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   if (!(cell.checks.min_scaled_jacobian > 0.2 && cell.checks.periodic_complete))
     throw common::InputError(weave_path, "/mesh", "a cell that fails the mesh checks",
                              "a valid cell (run `wovenform mesh` for cell.json)");
+  const ShearModel model =
+      meso_shear_model(doc, schema, params, cell.mesh, weave_path, o.threads, steps_factor);
+  // Under mpirun the other ranks evaluate what rank 0 sends them, and write nothing.
+  if (!common::ranks::root()) {
+    serve_model_evaluations(model);
+    return json();
+  }
   const common::DirectoryLock lock(out_dir);  // one run per directory (a second one exits 2)
 
   if (!o.quiet) {
@@ -766,6 +918,10 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   FitOptions fo;
   fo.max_evals = o.max_evals;
   fo.method = fit_method;
+  if (common::ranks::size() > 1)
+    fo.batch_model = [&model](const std::vector<std::vector<double>>& points) {
+      return evaluate_on_ranks(model, points);
+    };
   fo.on_evaluation = [&](const Evaluation& e) {
     evals.push_back(e);
     write_evaluations_csv(out_dir + "/evaluations.csv", params, targets, evals);
@@ -807,10 +963,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
   };
   FitResult fit;
   try {
-    fit =
-        fit_parameters(params, targets,
-                       meso_shear_model(doc, schema, params, cell.mesh, weave_path, o.threads,
-                                        steps_factor), fo);
+    fit = fit_parameters(params, targets, model, fo);
+    stop_model_servers();
   } catch (const common::NumericalError& e) {
     std::string msg = std::string("identify: ") + e.what();
     if (stop_mode && method != "newton")

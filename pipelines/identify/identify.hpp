@@ -10,6 +10,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pipelines/compare/dataset.hpp"
@@ -90,6 +91,12 @@ struct FitOptions {
   double fd_step_rel = 0.1;
   double ftol_rms = 1e-8;     ///< error (RMS of the log ratios) that stops the fit
   double failure_error = 10;  ///< error given to an evaluation whose model failed
+  /// Several parameter vectors at once (the MPI ranks of `identify`): their curves, each with
+  /// its wall time [s], the same as the model's one by one. Levenberg-Marquardt gives it the
+  /// points of each Jacobian; unset: one by one.
+  std::function<std::vector<std::pair<ModelCurve, double>>(
+      const std::vector<std::vector<double>>&)>
+      batch_model;
   /// Called after every evaluation (progress lines, evaluations.csv).
   std::function<void(const Evaluation&)> on_evaluation;
 };

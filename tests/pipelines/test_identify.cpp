@@ -277,6 +277,34 @@ TEST(IdentifyFit, AParameterHeldAtItsBoundCostsNoMoreEvaluations) {
   EXPECT_LT(r.evaluations.size(), 30u) << r.stop_reason;
 }
 
+/// A batch model (what the MPI ranks provide) gets each Jacobian's differences at once, and the
+/// fit is the one of the model called point by point, evaluation for evaluation.
+TEST(IdentifyFit, ABatchModelGivesTheFitOfTheModelOneByOne) {
+  const auto targets = targets_of(power_tan(2.0, 1.5), {10, 20, 30, 40});
+  const std::vector<wp::FitParameter> params = {parameter("a", 1.0, 0.1, 10),
+                                                parameter("b", 1.0, 0.3, 4)};
+  auto model = [](const std::vector<double>& x) { return power_tan(x[0], x[1]); };
+  wp::FitOptions o;
+  o.max_evals = 40;
+  const wp::FitResult one = wp::fit_parameters(params, targets, model, o);
+  int batches = 0;
+  o.batch_model = [&](const std::vector<std::vector<double>>& points) {
+    ++batches;
+    EXPECT_EQ(points.size(), 2u);
+    std::vector<std::pair<wp::ModelCurve, double>> out;
+    for (const auto& p : points) out.emplace_back(model(p), 0.5);
+    return out;
+  };
+  const wp::FitResult batched = wp::fit_parameters(params, targets, model, o);
+  EXPECT_GT(batches, 2);
+  ASSERT_EQ(one.evaluations.size(), batched.evaluations.size());
+  for (std::size_t k = 0; k < one.evaluations.size(); ++k) {
+    EXPECT_EQ(one.evaluations[k].values, batched.evaluations[k].values) << k;
+    EXPECT_EQ(one.evaluations[k].error, batched.evaluations[k].error) << k;
+  }
+  EXPECT_EQ(one.values, batched.values);
+}
+
 /// A model that stops past the last fit point (a ramp to well beyond it, as on a fine cell) is
 /// used up to there, and says where and why it stopped.
 TEST(IdentifyFit, AModelThatStopsPastThePointsIsUsedUpToThem) {

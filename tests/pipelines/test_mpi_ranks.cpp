@@ -1,10 +1,12 @@
 // `mpirun -n 2 wovenform meso`: the load cases spread over two ranks give the results of one
 // process bit for bit (records and CSVs of every case), a failed case is reported as one process
 // reports it, and a rank killed during the run ends it instead of leaving rank 0 waiting.
+// `mpirun -n 2 wovenform identify`: the evaluations of one process, each Jacobian's shared.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -123,6 +125,38 @@ TEST(MpiRanks, TwoRanksGiveTheResultsOfOneProcessBitForBit) {
   EXPECT_GE(files, 5);  // 4 CSVs and the records of the two finished cases
   // Rank 0 alone wrote the outputs and the progress.
   EXPECT_EQ(text_of(dir + "/two.out").find("rank 1"), std::string::npos);
+}
+
+TEST(MpiRanks, IdentifyOnTwoRanksMakesTheEvaluationsOfOneProcess) {
+  // Two parameters: each Jacobian's two differences are computed at once, one on each rank.
+  const std::string dir = tmp_dir("identify");
+  const std::string args =
+      std::string(" --quiet --threads 1 identify ") + WOVENFORM_SOURCE_DIR +
+      "/data/weaves/plain_glass.json --data cao2008/pf_plain_normalized"
+      " --fit K_comp_MPa,virtual_tests/shear_pretension_N_mm --points 4 --density coarse"
+      " --max-evals 4 --shear-steps 800 -o ";
+  ASSERT_EQ(exit_code(std::system((std::string(WOVENFORM_BINARY) + args + dir + "/one 2>" + dir +
+                                    "/one.err").c_str())),
+            0)
+      << text_of(dir + "/one.err");
+  ASSERT_EQ(exit_code(std::system((std::string(mpi_env) + WOVENFORM_MPIEXEC +
+                                   " -n 2 --oversubscribe " + WOVENFORM_BINARY + args + dir +
+                                   "/two >/dev/null 2>" + dir + "/two.err").c_str())),
+            0)
+      << text_of(dir + "/two.err");
+  // evaluations.csv without its last column (wall_s): the same parameters, errors and C.
+  auto without_wall = [](const std::string& csv) {
+    std::stringstream in(csv), out;
+    for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+    return out.str();
+  };
+  const std::string one = text_of(dir + "/one/evaluations.csv");
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 5);  // header and 4 evaluations
+  EXPECT_EQ(without_wall(one), without_wall(text_of(dir + "/two/evaluations.csv")));
+  const json a = json::parse(text_of(dir + "/one/summary.json"));
+  const json b = json::parse(text_of(dir + "/two/summary.json"));
+  EXPECT_EQ(a.at("identified"), b.at("identified"));
+  EXPECT_EQ(a.at("sensitivity"), b.at("sensitivity"));
 }
 
 TEST(MpiRanks, ARankKilledDuringTheRunEndsIt) {
