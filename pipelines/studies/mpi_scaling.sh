@@ -13,7 +13,7 @@ density=${4:-default}
 wf="$build/pipelines/wovenform"
 [[ -x "$wf" ]] || { echo "mpi_scaling: $wf not built (make build)" >&2; exit 2; }
 command -v mpirun >/dev/null || { echo "mpi_scaling: mpirun not found (scripts/install-deps.sh)" >&2; exit 2; }
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 mkdir -p "$out"
 run() {  # name, launcher..., then the threads
   local name=$1 threads=$2; shift 2

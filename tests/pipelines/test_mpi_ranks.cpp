@@ -55,8 +55,11 @@ std::string short_weave(const std::string& dir) {
   return path;
 }
 
-/// The environment that lets Open MPI run as root and with more ranks than cores (CI).
-const char* mpi_env = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
+/// The environment that lets Open MPI run as root (CI), and copy between ranks without the
+/// cross-memory attach that containers often forbid (ptrace rules).
+const char* mpi_env =
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+    "OMPI_MCA_btl_vader_single_copy_mechanism=none ";
 
 /// A case record without its timings (the keys ending in _s).
 json without_timings(json j) {
