@@ -1,6 +1,7 @@
 #include <iostream>
 #include <memory>
 
+#include "pipelines/compare/report.hpp"
 #include "pipelines/commands.hpp"
 #include "pipelines/drape_output.hpp"
 
@@ -29,14 +30,15 @@ void add_drape_command(CLI::App& app, const GlobalOptions& global) {
     if (!global.quiet) {
       std::cout << "drape: " << s["kind"].get<std::string>() << " on "
                 << s["tool"].get<std::string>() << ", " << s["elements"] << " cells in "
-                << s["drape_time_s"].get<double>() << " s; max shear angle "
-                << s["max_shear_angle_deg"].get<double>() << " deg, "
-                << 100 * s["locking_exceedance_area_fraction"].get<double>()
+                << compare::fmt(s["drape_time_s"].get<double>(), 3) << " s; max shear angle "
+                << compare::fmt(s["max_shear_angle_deg"].get<double>(), 3) << " deg, "
+                << compare::fmt(100 * s["locking_exceedance_area_fraction"].get<double>(), 3)
                 << " % of the area beyond the locking angle "
-                << s["locking_angle_deg"].get<double>() << " deg";
+                << compare::fmt(s["locking_angle_deg"].get<double>(), 3) << " deg";
       if (s.contains("compare_form"))
-        std::cout << "; form - drape: RMS " << s["compare_form"]["rms_diff_deg"].get<double>()
-                  << " deg, max " << s["compare_form"]["max_abs_diff_deg"].get<double>() << " deg";
+        std::cout << "; form - drape: RMS "
+                  << compare::fmt(s["compare_form"]["rms_diff_deg"].get<double>(), 3) << " deg, max "
+                  << compare::fmt(s["compare_form"]["max_abs_diff_deg"].get<double>(), 3) << " deg";
       std::cout << "; results in " << opt->out << "/\n";
     }
   });

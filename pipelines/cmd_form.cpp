@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 
+#include "pipelines/compare/report.hpp"
 #include "pipelines/commands.hpp"
 #include "pipelines/form_output.hpp"
 
@@ -23,9 +24,11 @@ void add_form_command(CLI::App& app, const GlobalOptions& global) {
     const auto s = run_form(opt->scene, opt->out, global.threads, global.quiet);
     if (!global.quiet)
       std::cout << "form: " << s["kind"].get<std::string>() << ", " << s["elements"] << " elements, " << s["steps"]
-                << " steps in " << s["wall_time_s"].get<double>() << " s; max shear angle "
-                << s["max_shear_angle_deg"].get<double>() << " deg, energy balance error "
-                << s["energy_balance_rel_error"].get<double>() << "; results in " << opt->out << "/\n";
+                << " steps in " << compare::fmt(s["wall_time_s"].get<double>(), 3)
+                << " s; max shear angle " << compare::fmt(s["max_shear_angle_deg"].get<double>(), 3)
+                << " deg, energy balance error "
+                << compare::fmt(100 * s["energy_balance_rel_error"].get<double>(), 2)
+                << " %; results in " << opt->out << "/\n";
   });
 }
 

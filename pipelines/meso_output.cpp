@@ -18,6 +18,7 @@
 #include "meso/geometry/weave_spec.hpp"
 #include "meso/mesh/cell_mesh.hpp"
 #include "meso/virtual_tests/virtual_tests.hpp"
+#include "pipelines/compare/report.hpp"
 #include "pipelines/meso_case_store.hpp"
 
 namespace wovenform::pipelines {
@@ -264,7 +265,8 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   common::write_text_atomic(out_dir + "/summary.json", summary.dump(2) + "\n");
   if (!o.quiet)
     std::cout << "meso: " << cases.size() << " load cases (" << n_reused << " reused), "
-              << failed.size() << " failed, " << summary["wall_time_s"].get<double>() << " s -> "
+              << failed.size() << " failed, "
+              << compare::fmt(summary["wall_time_s"].get<double>(), 3) << " s -> "
               << out_dir << "\n";
   if (!failed.empty() || !table_error.empty()) {
     std::string msg = "meso: ";

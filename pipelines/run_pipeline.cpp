@@ -83,7 +83,9 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
   summary["stages"] = nlohmann::json::array();
   auto stage = [&](const std::string& name, const std::string& line, double s) {
     summary["stages"].push_back({{"stage", name}, {"detail", line}, {"wall_time_s", s}});
-    if (!quiet) std::cout << "[run] " << name << ": " << line << " (" << s << " s)\n" << std::flush;
+    if (!quiet)
+      std::cout << "[run] " << name << ": " << line << " (" << compare::fmt(s, 3) << " s)\n"
+                << std::flush;
   };
 
   // 1. tables, cached by the hash of the weave input.
