@@ -523,7 +523,9 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
     if (r) out[idx] = std::move(*r);
     return r.has_value();
   };
-  auto idx_name = [&](int idx) { return idx == nk ? std::string("shear") : k_name(spec.k_values[idx]); };
+  auto idx_name = [&](int idx) {
+    return idx == nk ? std::string("shear") : k_name(spec.k_values[idx]);
+  };
   // Rank 0 decides what is computed (the finished cases it finds) and tells the others.
   const int n_ranks = common::ranks::size(), me = common::ranks::rank();
   std::vector<int> todo;
@@ -541,6 +543,16 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
     if (owner[c] == me) mine.push_back(todo[c]);
   }
   std::vector<std::string> keep_error(nk + 1);
+  // A finished case is kept at once (rank 0): a run killed while the others go on has it for
+  // its rerun. No exception may leave the parallel region.
+  auto keep = [&](int idx) {
+    if (!out[idx].ok || !reuse.finished) return;
+    try {
+      reuse.finished(out[idx]);
+    } catch (const std::exception& e) {
+      keep_error[idx] = e.what();
+    }
+  };
   common::WorkSharing sharing;
   const int nt = std::max(threads, 1);
   std::atomic<int> next{0}, left{0};
@@ -552,18 +564,11 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
       try {
         out[idx] = idx == nk ? run_shear(mesh, spec, progress, &sharing)
                              : run_biaxial(mesh, spec, spec.k_values[idx], progress, &sharing);
-        // Kept at once: a run killed while the other cases go on has it for its rerun.
-        if (me == 0 && out[idx].ok && reuse.finished) {
-          try {
-            reuse.finished(out[idx]);
-          } catch (const std::exception& e) {  // no exception may leave the parallel region
-            keep_error[idx] = e.what();
-          }
-        }
+        if (me == 0) keep(idx);
       } catch (const common::InputError& e) {
         input_error[idx] = e.what();
       } catch (const std::exception& e) {
-        out[idx].name = idx == nk ? "shear" : k_name(spec.k_values[idx]);
+        out[idx].name = idx_name(idx);
         out[idx].diagnosis = e.what();
       }
     }
@@ -598,13 +603,7 @@ std::vector<LoadCaseResult> run_virtual_tests(const HexMesh& mesh, const Virtual
       input_error[idx] = error;
       if (error.empty()) {
         out[idx] = std::move(r);
-        if (out[idx].ok && reuse.finished) {
-          try {
-            reuse.finished(out[idx]);
-          } catch (const std::exception& e) {
-            keep_error[idx] = e.what();
-          }
-        }
+        keep(idx);
       }
     }
     common::ranks::mark_others_done();
