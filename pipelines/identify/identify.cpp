@@ -1003,15 +1003,21 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
                                    {"laboratories", labs}});
   }
   ident["parameters"] = json::array();
-  json bounds = json::object(), values = json::object();
+  json bounds = json::object(), values = json::object(), at_bound = json::object();
   for (std::size_t i = 0; i < params.size(); ++i) {
     const auto& p = params[i];
     identified[json::json_pointer(p.pointer)] = fit.values[i];
-    ident["parameters"].push_back({{"name", p.name},
-                                   {"pointer", p.pointer},
-                                   {"initial", p.initial},
-                                   {"identified", fit.values[i]},
-                                   {"scale", p.log_scale ? "log" : "linear"}});
+    json pj = {{"name", p.name},
+               {"pointer", p.pointer},
+               {"initial", p.initial},
+               {"identified", fit.values[i]},
+               {"scale", p.log_scale ? "log" : "linear"}};
+    // A value on its bound is the bound's, not the data's: the data ask for one beyond it.
+    const double tol = 1e-9 * (p.upper - p.lower);
+    if (fit.values[i] <= p.lower + tol) at_bound[p.name] = "lower";
+    if (fit.values[i] >= p.upper - tol) at_bound[p.name] = "upper";
+    if (at_bound.contains(p.name)) pj["at_bound"] = at_bound[p.name];
+    ident["parameters"].push_back(pj);
     bounds[p.pointer] = {p.lower, p.upper};
     values[p.name] = fit.values[i];
   }
@@ -1098,6 +1104,7 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
                              {"hourglass_over_internal_max", hg_max}};
   }
   summary["stop_reason"] = fit.stop_reason;
+  summary["at_bound"] = at_bound;
   summary["optimizer"] = to_string(fit_method);
   if (!sensitivity.is_null()) summary["sensitivity"] = sensitivity;
   summary["outputs"] = {"identified_weave.json", "evaluations.csv", "summary.json"};
@@ -1120,6 +1127,10 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
         line += "; correlation of the two " + fmt(fit.correlation[0][1], 3);
       std::printf("%s\n", line.c_str());
     }
+    for (auto it = at_bound.begin(); it != at_bound.end(); ++it)
+      std::printf("identify: %s ended on its %s bound: the data ask for a value beyond it (widen "
+                  "the bounds, or hold the parameter and fit the others)\n",
+                  it.key().c_str(), it.value().get<std::string>().c_str());
   }
   return summary;
 }

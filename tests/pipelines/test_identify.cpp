@@ -452,6 +452,25 @@ TEST(IdentifyCommand, FirstEvaluationThatFailsExits3) {
   EXPECT_FALSE(fs::exists(d + "/out/identified_weave.json"));
 }
 
+TEST(IdentifyCommand, AParameterOnItsBoundIsSaid) {
+  // At 4 deg the coarse cell's C is above the labs' (0.372 against 0.242 N mm) and falls with
+  // the friction: with the shipped 0.2 as the lower bound the fit stays there.
+  const std::string d = tmp_dir("bound");
+  std::string err;
+  ASSERT_EQ(run("identify " + plain_glass +
+                    " --data cao2008/pf_plain_normalized --fit friction --bounds 0.2:0.4"
+                    " --points 4 --density coarse --max-evals 3 -o " + d + "/out",
+                err),
+            0)
+      << err;
+  std::ifstream in(d + "/out/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["identified"]["friction"], 0.2);
+  EXPECT_EQ(s["at_bound"]["friction"], "lower");
+  const nlohmann::json v = nlohmann::json::parse(std::ifstream(d + "/out/identified_weave.json"));
+  EXPECT_EQ(v["identification"]["parameters"][0]["at_bound"], "lower");
+}
+
 TEST(IdentifyCommand, ShortRunOnTheCoarsePlainCell) {
   // The shipped cell at the weave's loading rate: one fit point at 4 deg, so a ramp to 5 deg.
   const std::string d = tmp_dir("run");
