@@ -34,14 +34,23 @@ double exact_double_from_text(const nlohmann::json& v, const std::string& file,
   return x;
 }
 
-namespace {
-using nlohmann::json;
-
-json doubles(const std::vector<double>& v) {
-  json a = json::array();
+nlohmann::json exact_doubles_text(const std::vector<double>& v) {
+  nlohmann::json a = nlohmann::json::array();
   for (double x : v) a.push_back(exact_double_text(x));
   return a;
 }
+
+std::vector<double> exact_doubles_from_text(const nlohmann::json& a, const std::string& file,
+                                            const std::string& pointer) {
+  if (!a.is_array()) throw common::InputError(file, pointer, a.dump().substr(0, 40), "an array");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    out.push_back(exact_double_from_text(a[i], file, pointer + "/" + std::to_string(i)));
+  return out;
+}
+
+namespace {
+using nlohmann::json;
 
 /// Reads the members back, each with its pointer in the messages.
 class Reader {
@@ -74,13 +83,7 @@ class Reader {
     return v.get<std::string>();
   }
   std::vector<double> numbers(const char* key) const {
-    const json& v = at(key);
-    if (!v.is_array())
-      throw common::InputError(file_, ptr(key), v.dump().substr(0, 40), "an array");
-    std::vector<double> out;
-    for (std::size_t i = 0; i < v.size(); ++i)
-      out.push_back(exact_double_from_text(v[i], file_, ptr(key) + "/" + std::to_string(i)));
-    return out;
+    return exact_doubles_from_text(at(key), file_, ptr(key));
   }
   std::vector<bool> booleans(const char* key) const {
     const json& v = at(key);
@@ -109,14 +112,14 @@ json load_case_record(const LoadCaseResult& r) {
   j["k"] = exact_double_text(r.k);
   j["ok"] = r.ok;
   j["diagnosis"] = r.diagnosis;
-  j["eps11"] = doubles(r.eps11);
-  j["eps22"] = doubles(r.eps22);
-  j["t11_N"] = doubles(r.t11_N);
-  j["t22_N"] = doubles(r.t22_N);
-  j["gamma_rad"] = doubles(r.gamma_rad);
-  j["couple_Nmm"] = doubles(r.couple_Nmm);
-  j["net_work_mJ"] = doubles(r.net_work_mJ);
-  j["couple_reaction_Nmm"] = doubles(r.couple_reaction_Nmm);
+  j["eps11"] = exact_doubles_text(r.eps11);
+  j["eps22"] = exact_doubles_text(r.eps22);
+  j["t11_N"] = exact_doubles_text(r.t11_N);
+  j["t22_N"] = exact_doubles_text(r.t22_N);
+  j["gamma_rad"] = exact_doubles_text(r.gamma_rad);
+  j["couple_Nmm"] = exact_doubles_text(r.couple_Nmm);
+  j["net_work_mJ"] = exact_doubles_text(r.net_work_mJ);
+  j["couple_reaction_Nmm"] = exact_doubles_text(r.couple_reaction_Nmm);
   j["pretension_T11_N"] = exact_double_text(r.pretension_T11_N);
   j["pretension_T22_N"] = exact_double_text(r.pretension_T22_N);
   j["pretension_strain"] = exact_double_text(r.pretension_strain);
@@ -132,9 +135,9 @@ json load_case_record(const LoadCaseResult& r) {
   j["kinetic_mJ"] = exact_double_text(r.kinetic_mJ);
   j["kinetic_to_internal_max"] = exact_double_text(r.kinetic_to_internal_max);
   j["hold_change"] = exact_double_text(r.hold_change);
-  j["record_kinetic_share"] = doubles(r.record_kinetic_share);
-  j["record_damping_share"] = doubles(r.record_damping_share);
-  j["record_hourglass_share"] = doubles(r.record_hourglass_share);
+  j["record_kinetic_share"] = exact_doubles_text(r.record_kinetic_share);
+  j["record_damping_share"] = exact_doubles_text(r.record_damping_share);
+  j["record_hourglass_share"] = exact_doubles_text(r.record_hourglass_share);
   j["record_quasi_static"] = json::array();
   for (bool b : r.record_quasi_static) j["record_quasi_static"].push_back(b);
   j["dynamic_records"] = r.dynamic_records;

@@ -7,6 +7,7 @@
 /// LoadCaseResult::to_json is the other, readable and rounded, form for summary.json.
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "meso/virtual_tests/virtual_tests.hpp"
 
@@ -23,5 +24,10 @@ LoadCaseResult load_case_from_record(const nlohmann::json& j, const std::string&
 std::string exact_double_text(double x);
 double exact_double_from_text(const nlohmann::json& v, const std::string& file,
                               const std::string& pointer);
+/// The same for a vector: a JSON array of "%a" texts, and back (InputError naming file and the
+/// element's pointer).
+nlohmann::json exact_doubles_text(const std::vector<double>& v);
+std::vector<double> exact_doubles_from_text(const nlohmann::json& a, const std::string& file,
+                                            const std::string& pointer);
 
 }  // namespace wovenform::meso

@@ -213,9 +213,9 @@ using UnitBatch = std::function<std::vector<std::pair<ModelCurve, double>>(
 /// bound that the step would push out is held there). The Jacobian by forward differences of
 /// step h (away from a bound; the other side when the model fails), recomputed after every
 /// accepted step, except the column of a parameter that the last step held at its bound (kept:
-/// its sign is checked again with the new residuals). Stops when the error is below ftol_rms, when the step that would lower the
-/// sum of squares is below xtol in every variable, or at max_evals. Keeps the last Jacobian and
-/// the evaluation it was taken at.
+/// its sign is checked again with the new residuals). Stops when the error is below ftol_rms,
+/// when the step that would lower the sum of squares is below xtol in every variable, or at
+/// max_evals. Keeps the last Jacobian and the evaluation it was taken at.
 void levenberg_marquardt(std::vector<double> u, const std::vector<double>& h,
                          const std::vector<double>& xtol, const FitOptions& o,
                          const UnitEvaluation& evaluate, const UnitBatch& batch, FitResult& res,
@@ -682,41 +682,34 @@ namespace {
 /// doubles), so the fit is the one process's, evaluation for evaluation.
 constexpr int eval_request_tag = 21, eval_reply_tag = 22;
 
-json exact_array(const std::vector<double>& v) {
-  json a = json::array();
-  for (const double x : v) a.push_back(meso::exact_double_text(x));
-  return a;
-}
-std::vector<double> from_exact_array(const json& a) {
-  std::vector<double> v;
-  for (const auto& x : a) v.push_back(meso::exact_double_from_text(x, "MPI rank message", ""));
-  return v;
-}
-
 json curve_message(const ModelCurve& c, double wall_s) {
   json q = json::array();
   for (const bool b : c.quasi_static) q.push_back(b);
   return {{"ok", c.ok},
           {"diagnosis", c.diagnosis},
-          {"gamma_rad", exact_array(c.gamma_rad)},
-          {"couple_Nmm", exact_array(c.couple_Nmm)},
+          {"gamma_rad", meso::exact_doubles_text(c.gamma_rad)},
+          {"couple_Nmm", meso::exact_doubles_text(c.couple_Nmm)},
           {"quasi_static", q},
-          {"kinetic_share", exact_array(c.kinetic_share)},
-          {"damping_share", exact_array(c.damping_share)},
-          {"hourglass_share", exact_array(c.hourglass_share)},
+          {"kinetic_share", meso::exact_doubles_text(c.kinetic_share)},
+          {"damping_share", meso::exact_doubles_text(c.damping_share)},
+          {"hourglass_share", meso::exact_doubles_text(c.hourglass_share)},
           {"wall_s", meso::exact_double_text(wall_s)}};
 }
 ModelCurve curve_from_message(const json& j, double& wall_s) {
+  const char* what = "MPI rank message";
+  auto numbers = [&](const char* key) {
+    return meso::exact_doubles_from_text(j.at(key), what, std::string("/") + key);
+  };
   ModelCurve c;
   c.ok = j.at("ok").get<bool>();
   c.diagnosis = j.at("diagnosis").get<std::string>();
-  c.gamma_rad = from_exact_array(j.at("gamma_rad"));
-  c.couple_Nmm = from_exact_array(j.at("couple_Nmm"));
+  c.gamma_rad = numbers("gamma_rad");
+  c.couple_Nmm = numbers("couple_Nmm");
   for (const auto& b : j.at("quasi_static")) c.quasi_static.push_back(b.get<bool>());
-  c.kinetic_share = from_exact_array(j.at("kinetic_share"));
-  c.damping_share = from_exact_array(j.at("damping_share"));
-  c.hourglass_share = from_exact_array(j.at("hourglass_share"));
-  wall_s = meso::exact_double_from_text(j.at("wall_s"), "MPI rank message", "/wall_s");
+  c.kinetic_share = numbers("kinetic_share");
+  c.damping_share = numbers("damping_share");
+  c.hourglass_share = numbers("hourglass_share");
+  wall_s = meso::exact_double_from_text(j.at("wall_s"), what, "/wall_s");
   return c;
 }
 
@@ -732,7 +725,8 @@ void serve_model_evaluations(const ShearModel& model) {
     const auto t = common::Clock::now();
     json reply;
     try {
-      const ModelCurve c = model(from_exact_array(json::parse(text).at("values")));
+      const ModelCurve c = model(meso::exact_doubles_from_text(json::parse(text).at("values"),
+                                                               "MPI rank message", "/values"));
       reply = curve_message(c, common::seconds_since(t));
     } catch (const common::NumericalError& e) {
       reply = {{"numerical_error", e.what()}};
@@ -753,7 +747,7 @@ std::vector<std::pair<ModelCurve, double>> evaluate_on_ranks(
     const std::size_t last = std::min(points.size(), first + static_cast<std::size_t>(n_ranks));
     for (std::size_t k = first + 1; k < last; ++k)
       common::ranks::send(static_cast<int>(k - first), eval_request_tag,
-                          json{{"values", exact_array(points[k])}}.dump());
+                          json{{"values", meso::exact_doubles_text(points[k])}}.dump());
     const auto t = common::Clock::now();
     out[first].first = model(points[first]);
     out[first].second = common::seconds_since(t);
@@ -783,9 +777,7 @@ void stop_model_servers() {
     common::ranks::send(r, eval_request_tag, "stop");
   common::ranks::mark_others_done();
 }
-}  // namespace
 
-namespace {
 /// The fit's sensitivity (Levenberg-Marquardt's last Jacobian) for the summaries; null without.
 json sensitivity_json(const FitResult& fit, const std::vector<FitParameter>& params,
                       const std::vector<FitTarget>& targets) {

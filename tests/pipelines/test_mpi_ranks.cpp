@@ -15,25 +15,17 @@
 #include <sstream>
 #include <string>
 
+#include "scratch_files.hpp"
+
 #ifdef WOVENFORM_MPIEXEC
 namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 std::string tmp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("wovenform_test_mpi_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
+  return wovenform::test::scratch_dir("wovenform_test_mpi", name);
 }
-
-std::string text_of(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string text_of(const fs::path& p) { return wovenform::test::read_file(p.string()); }
 
 int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
 
