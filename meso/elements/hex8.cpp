@@ -161,24 +161,27 @@ void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams&
         dW += scalar_value(Vh) * 0.5 * (s_n[0].sigma_k(i, j) + scalar_value(upd[0].sigma_k(i, j))) *
               scalar_value(de(i, j));
   } else {
+    // In the reference configuration: J = F J0 at each point, so grad_{x_h} du = (F1 - F_n)
+    // F_h^-1 and cof(J1) dN/dxi = cof(F1) det(J0) dN/dX (unit weights): the force is the first
+    // Piola stress sigma cof(F1) on the reference gradients.
     for (int p = 0; p < 8; ++p) {
-      const Eigen::Matrix<T, 3, 8> dNdxi = gauss().dNdxi[p].cast<T>();
-      const M3<T> Jh = xh * dNdxi.transpose();
-      const M3<T> J1 = x1 * dNdxi.transpose();
-      const T dh = det3<T>(Jh), d1 = det3<T>(J1);
+      const Nodes8& G = ref.dNdX[p];
+      const Eigen::Matrix3d F_n = x_n * G.transpose();
+      const M3<T> F1 = x1 * G.transpose().cast<T>();
+      const M3<T> Fh = T(0.5) * (F_n.cast<T>() + F1);
+      const T dh = det3<T>(Fh), d1 = det3<T>(F1);
       if (!(scalar_value(dh) > 0) || !(scalar_value(d1) > 0))
         throw common::NumericalError("hex8: det J <= 0 at a Gauss point (inverted element)");
-      const M38<T> dNdxh = cofactor3<T>(Jh) * dNdxi / dh;
-      const M3<T> L = du * dNdxh.transpose();
-      const Eigen::Matrix3d F_n = x_n * ref.dNdX[p].transpose();
-      const M3<T> F1 = x1 * ref.dNdX[p].transpose().cast<T>();
+      const M3<T> L = (F1 - F_n.cast<T>()) * (cofactor3<T>(Fh).transpose() / dh);
       upd[p] = yarn_update<T>(mat, set.frame, ref.E0, F_n, F1, L, s_n[p]);
-      f += upd[p].sigma * (cofactor3<T>(J1) * dNdxi);  // sigma . dN/dx det J, unit weights
+      const M3<T> P = upd[p].sigma * cofactor3<T>(F1);
+      f += P * (ref.detJ0[p] * G).cast<T>();
       const M3<T> de = upd[p].eps_k - s_n[p].eps_k.cast<T>();
+      T w = T(0.0);
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
-          dW += scalar_value(dh) * 0.5 *
-                (s_n[p].sigma_k(i, j) + scalar_value(upd[p].sigma_k(i, j))) * scalar_value(de(i, j));
+          w += (T(s_n[p].sigma_k(i, j)) + upd[p].sigma_k(i, j)) * de(i, j);
+      dW += ref.detJ0[p] * scalar_value(dh) * 0.5 * scalar_value(w);
     }
   }
 }
@@ -285,6 +288,7 @@ Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
   (void)checked;
   const Nodes8 g = volume_gradient<double>(X);
   ref.dNdX.resize(8);
+  ref.detJ0.resize(8);
   ref.volume = X.cwiseProduct(g).sum() / 3.0;
   for (int p = 0; p < 8; ++p) {
     const Eigen::Matrix3d J = X * gauss().dNdxi[p].transpose();
@@ -293,6 +297,7 @@ Hex8Reference make_hex8_reference(const Nodes8& X, const Eigen::Vector3d& fibre,
       throw common::InputError("hex mesh", "hexes", "an element with det J = " + std::to_string(d),
                                "positive Jacobians (VTK node order)");
     ref.dNdX[p] = cofactor3<double>(J) * gauss().dNdxi[p] / d;
+    ref.detJ0[p] = d;
   }
   ref.B0 = g / ref.volume;
   // Hourglass base vectors xi*eta, eta*zeta, zeta*xi, xi*eta*zeta at the nodes, made orthogonal

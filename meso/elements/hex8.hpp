@@ -54,6 +54,7 @@ struct Hex8Reference {
   Eigen::Matrix3d G_mat;                   ///< columns: grad xi_k at the centre, material axes [1/mm]
   std::array<int, 3> natural_axis{};       ///< the natural direction k nearest material axis j
   std::vector<Nodes8> dNdX;                ///< shape gradients at the 2x2x2 Gauss points [1/mm]
+  std::vector<double> detJ0;               ///< det dX/dxi there: the points' volumes [mm^3]
 };
 
 /// Physical hourglass control: the modes' stiffness in the material axes, K[alpha](j, j') [N/mm]
