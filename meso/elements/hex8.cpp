@@ -163,7 +163,7 @@ void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams&
   } else {
     // In the reference configuration: J = F J0 at each point, so grad_{x_h} du = (F1 - F_n)
     // F_h^-1 and cof(J1) dN/dxi = cof(F1) det(J0) dN/dX (unit weights): the force is the first
-    // Piola stress sigma cof(F1) on the reference gradients.
+    // Piola stress sigma cof(F1) on the reference gradients. (F1 - F_n as du dN/dX: no cancellation.)
     for (int p = 0; p < 8; ++p) {
       const Nodes8& G = ref.dNdX[p];
       const Eigen::Matrix3d F_n = x_n * G.transpose();
@@ -172,7 +172,7 @@ void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams&
       const T dh = det3<T>(Fh), d1 = det3<T>(F1);
       if (!(scalar_value(dh) > 0) || !(scalar_value(d1) > 0))
         throw common::NumericalError("hex8: det J <= 0 at a Gauss point (inverted element)");
-      const M3<T> L = (F1 - F_n.cast<T>()) * (cofactor3<T>(Fh).transpose() / dh);
+      const M3<T> L = du * G.transpose().cast<T>() * (cofactor3<T>(Fh).transpose() / dh);
       upd[p] = yarn_update<T>(mat, set.frame, ref.E0, F_n, F1, L, s_n[p]);
       const M3<T> P = upd[p].sigma * cofactor3<T>(F1);
       f += P * (ref.detJ0[p] * G).cast<T>();

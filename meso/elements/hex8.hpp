@@ -8,7 +8,7 @@
 ///      yarn law's tangent moduli at the element's centre, in its material axes: a mode that
 ///      stretches the fibres is as stiff as the fibres, one that distorts the section as soft as
 ///      the section. No parameter. Rate form: the modes' forces are history (YarnPointState).
-///  full: 2x2x2 Gauss integration, no stabilization (for comparison).
+///  full: 2x2x2 Gauss integration, no stabilization (the weave schema's default).
 /// Node order VTK (meso/mesh/hex_mesh.hpp). Element dof 3a+i: node a, direction i. Units mm, N.
 #include <Eigen/Core>
 #include <array>

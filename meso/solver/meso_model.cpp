@@ -273,10 +273,23 @@ void MesoModel::update_forms() {
   if (changed) pattern_stale_ = true;
 }
 
+double MesoModel::transverse_modulus(int e) const {
+  const int points = hex8_points(settings_.integration);
+  const YarnParams& mat = materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+  double m = 0;
+  for (int p = 0; p < points; ++p) {
+    const YarnModuli t = yarn_tangent_moduli(mat, state_[static_cast<size_t>(e) * points + p].eps_k);
+    m = std::max({m, t.Cn.bottomRightCorner<2, 2>().cwiseAbs().maxCoeff(), t.G.maxCoeff()});
+  }
+  return m;
+}
+
 Eigen::VectorXd MesoModel::element_row_bound() const {
   const Eigen::VectorXd& u = displacements();
   const int ne = static_cast<int>(mesh_.hexes.size());
   const int points = hex8_points(settings_.integration);
+  element_rows_.resize(ne);
+  rows_modulus_.resize(ne);
   // A tangent of every element (automatic differentiation), in kChunks parts summed in order.
   std::array<Eigen::VectorXd, kChunks> part;
   auto chunk = [&](int c) {
@@ -290,15 +303,53 @@ Eigen::VectorXd MesoModel::element_row_bound() const {
           materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
       hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points],
                     true, res);
+      for (int j = 0; j < 24; ++j) element_rows_[e](j) = res.K.row(j).cwiseAbs().sum();
+      rows_modulus_[e] = transverse_modulus(e);
       for (int a = 0; a < 8; ++a)
-        for (int i = 0; i < 3; ++i)
-          rows[3 * mesh_.hexes[e][a] + i] += res.K.row(3 * a + i).cwiseAbs().sum();
+        for (int i = 0; i < 3; ++i) rows[3 * mesh_.hexes[e][a] + i] += element_rows_[e](3 * a + i);
     }
   };
   common::run_parts(sharing_, kChunks, chunk);
   Eigen::VectorXd rows = part[0];
   for (int c = 1; c < kChunks; ++c) rows += part[c];
   return rows;
+}
+
+int MesoModel::update_stiffened_rows(Eigen::VectorXd& rows, double growth) const {
+  const int ne = static_cast<int>(mesh_.hexes.size());
+  if (static_cast<int>(rows_modulus_.size()) != ne) return 0;  // no element_row_bound yet
+  const Eigen::VectorXd& u = displacements();
+  const int points = hex8_points(settings_.integration);
+  std::array<std::vector<std::pair<int, Vec24>>, kChunks> renewed;
+  auto chunk = [&](int c) {
+    renewed[c].clear();
+    Hex8Result res;
+    for (int e = c * ne / kChunks; e < (c + 1) * ne / kChunks; ++e) {
+      const double m = transverse_modulus(e);
+      if (!(m > growth * rows_modulus_[e])) continue;
+      Nodes8 ue;
+      for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
+      const YarnParams& mat =
+          materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+      hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points],
+                    true, res);
+      Vec24 r;
+      for (int j = 0; j < 24; ++j) r(j) = res.K.row(j).cwiseAbs().sum();
+      renewed[c].emplace_back(e, r);
+      rows_modulus_[e] = m;
+    }
+  };
+  common::run_parts(sharing_, kChunks, chunk);
+  int n = 0;
+  for (const auto& list : renewed)
+    for (const auto& [e, r] : list) {
+      for (int a = 0; a < 8; ++a)
+        for (int i = 0; i < 3; ++i)
+          rows[3 * mesh_.hexes[e][a] + i] += r(3 * a + i) - element_rows_[e](3 * a + i);
+      element_rows_[e] = r;
+      ++n;
+    }
+  return n;
 }
 
 Eigen::VectorXd MesoModel::form_row_bound() const {

@@ -63,8 +63,17 @@ class MesoModel {
   /// Gershgorin bound of the tangent at the converged state: per node dof (flat, 3 per node)
   /// sum_e sum_j |K^e_ij| plus the forms' bounds [N/mm]. For explicit stability (mass scaling).
   Eigen::VectorXd stiffness_row_bound() const { return element_row_bound() + form_row_bound(); }
-  /// The hexahedra's part of it (a tangent evaluation of every element) [N/mm].
+  /// The hexahedra's part of it (a tangent evaluation of every element) [N/mm]. Keeps each
+  /// element's rows and its stiffest transverse modulus for update_stiffened_rows.
   Eigen::VectorXd element_row_bound() const;
+  /// Between two element_row_bound calls a section can stiffen many times over (a crossover
+  /// compacted by a jolt: K (Vf / Vf0)^n, or the crushing law's E(eps)), faster than the
+  /// fictitious mass follows. Elements whose largest transverse tangent modulus at the converged
+  /// state has grown by more than `growth` since their rows were taken get a new tangent, and
+  /// their rows in `rows` (element_row_bound's vector) are replaced, in element order. Cheap: the
+  /// yarn law's moduli at each point, a tangent only where one grew. Returns the number of
+  /// elements renewed.
+  int update_stiffened_rows(Eigen::VectorXd& rows, double growth) const;
   /// The forms' part of it for their current couplings (cheap: contact candidates) [N/mm].
   Eigen::VectorXd form_row_bound() const;
   /// Residual over all reduced dofs at the converged state: reactions at prescribed dofs [N].
@@ -124,6 +133,11 @@ class MesoModel {
   std::vector<Eigen::Triplet<double>> kg_;
   // Per element and point, the element's points consecutive (the explicit step streams them).
   std::vector<YarnPointState> state_, trial_;
+  /// element_row_bound's rows per element (24 each) and largest transverse modulus [N/mm, MPa].
+  mutable std::vector<Vec24> element_rows_;
+  mutable std::vector<double> rows_modulus_;
+  /// Largest transverse tangent modulus over element e's points at the converged state [MPa].
+  double transverse_modulus(int e) const;
   std::vector<Eigen::Matrix3d> sigma_, trial_sigma_;
   std::vector<double> trial_work_, trial_hg_e_;
   double internal_energy_ = 0, hourglass_energy_ = 0, trial_hg_ = 0, work_elastic_ = 0;

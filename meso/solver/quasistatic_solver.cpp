@@ -9,6 +9,10 @@
 
 namespace wovenform::meso {
 namespace {
+/// An element's tangent is renewed between the periodic refreshes when its stiffest transverse
+/// modulus has grown by this factor (the step then stays within 1 / sqrt(1.25) of stable).
+constexpr double kStiffening = 1.25;
+
 using common::Clock;
 using common::seconds_since;
 /// Displacement of a node under the drivers H without fluctuation: affine, H X, or (yarn net)
@@ -243,7 +247,10 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     const bool refresh = opt.mass_update_interval > 0 && n % opt.mass_update_interval == 0;
     if (refresh || (opt.mass_update_interval > 0 && searched)) {
       const auto t_m = Clock::now();
-      if (refresh) element_rows = model.element_row_bound();
+      if (refresh)
+        element_rows = model.element_row_bound();
+      else
+        rep.stiffened_elements += model.update_stiffened_rows(element_rows, kStiffening);
       const Eigen::VectorXd B1 = reduce(element_rows + model.form_row_bound());
       for (int r = 0; r < nr; ++r) {
         const int k = act[r];

@@ -96,6 +96,9 @@ struct QuasiStaticReport {
   /// |R(end of hold) - R(end of ramp)| / |R(end of hold)| over the driver reactions.
   double hold_change = 0;
   double mass_added = 0;        ///< mass added during the run over the mass at the start [-]
+  /// Element tangents renewed between the periodic refreshes because a section stiffened
+  /// (MesoModel::update_stiffened_rows, at each contact search).
+  long stiffened_elements = 0;
   double wall_s = 0, element_s = 0, contact_search_s = 0, mass_update_s = 0;
 };
 

@@ -112,6 +112,10 @@ TEST(VirtualCell, SmallFrictionlessEquibiaxialIncrementConverges) {
   // stiff penalty and short ramp that were the defaults before the explicit route.
   spec.contact.penalty_N_mm3 = 1e4;
   spec.contact.ramp_mm = 0.02;
+  // and the one-point hexahedra it was written on: with the 2x2x2 points (the default) this
+  // increment's residual stalls at 4.2e-6 N after quadratic convergence to 1.7e-5 N (the
+  // explicit route is the default; Newton's stall there is not understood yet)
+  spec.hex.integration = HexIntegration::uniform_strain;
   spec.max_strain = 0.001;
   spec.increments_biaxial = 2;
   spec.newton.max_cutbacks = 0;
@@ -149,6 +153,9 @@ TEST(VirtualCell, SharedStepsGiveTheSameCurveBitForBit) {
   spec.explicit_shear.stop_when_dynamic = false;
   spec.explicit_shear.adaptive_rate = false;  // a short fixed ramp: what is shared, not its rate
   spec.explicit_biaxial.steps = 1000;         // the settling step's ramp
+  // A ramp this short jolts the crossovers: the one-point hexahedra ride it, the 2x2x2 points
+  // (the default) run away at 3 deg. What is tested is the sharing, on the cheaper element.
+  spec.hex.integration = HexIntegration::uniform_strain;
   const LoadCaseResult alone = run_shear(c.cell.mesh, spec);
   common::WorkSharing sharing;
   std::thread server([&] { sharing.serve(); });

@@ -515,10 +515,13 @@ TEST(IdentifyCommand, ShortRunOnTheCoarsePlainCell) {
   const auto& bc = s["best_curve"];
   ASSERT_GE(bc["records"].size(), 2u);
   EXPECT_FALSE(bc["records"][0].contains("quasi_static"));  // the settled state at 0 deg
+  double hg_max = 0;
   for (std::size_t i = 1; i < bc["records"].size(); ++i) {
     EXPECT_TRUE(bc["records"][i].contains("quasi_static"));
     EXPECT_GE(bc["records"][i]["hourglass_over_internal"].get<double>(), 0.0);
+    hg_max = std::max(hg_max, bc["records"][i]["hourglass_over_internal"].get<double>());
   }
   EXPECT_LE(bc["records"].back()["shear_angle_deg"].get<double>(), 5.0 + 1e-9);
-  EXPECT_GT(bc["hourglass_over_internal_max"].get<double>(), 0.0);
+  // (0 with the default 2x2x2-point hexahedra: no hourglass control)
+  EXPECT_EQ(bc["hourglass_over_internal_max"].get<double>(), hg_max);
 }

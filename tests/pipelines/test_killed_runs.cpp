@@ -77,6 +77,10 @@ double seconds_since(Clock::time_point t0) {
 /// not quasi-static, so the short ramp still gives a table), written to dir/weave.json.
 std::string small_weave(const std::string& dir, const std::function<void(json&)>& edit = {}) {
   json w = json::parse(read(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json"));
+  // Ramps this short jolt the crossovers: the one-point hexahedra ride them (what is tested is
+  // the kill and the rerun, on the cheaper element).
+  w["element"] = {{"integration", "uniform_strain"}, {"hourglass_ratio", 1e-4}};
+  w["virtual_tests"]["max_strain"] = 0.015;
   w["virtual_tests"].update({{"k_values", {0, 1, "inf"}},
                              {"explicit_steps_biaxial", 300},
                              {"increments_biaxial", 3},

@@ -43,11 +43,11 @@ TEST(MesoCaseStore, AChangedInputInvalidatesExactlyTheCasesThatReadIt) {
             "biaxial_k0 biaxial_k0.5");
   // the settling step runs at the rays' rate up to max_strain: with one, the shear reads both
   EXPECT_GT(shipped_plain()["virtual_tests"]["shear_pretension_N_mm"].get<double>(), 0);
-  EXPECT_EQ(changed_by([](json& w) { w["virtual_tests"]["max_strain"] = 0.02; }),
+  EXPECT_EQ(changed_by([](json& w) { w["virtual_tests"]["max_strain"] = 0.015; }),
             "shear biaxial_k0 biaxial_k0.5");
   EXPECT_EQ(changed_by([](json& w) {
               w["virtual_tests"]["shear_pretension_N_mm"] = 0;
-              w["virtual_tests"]["max_strain"] = 0.02;
+              w["virtual_tests"]["max_strain"] = 0.015;
             }),
             "shear biaxial_k0 biaxial_k0.5");  // the pretension itself is the shear's
   EXPECT_EQ(changed_by([](json& w) { w["contact"]["friction"] = 0.3; }),

@@ -205,10 +205,6 @@ TEST(RunCommand, UnknownKeyIsBadInput) {
 /// weave -> tables -> picture frame -> comparison in one command, then again: the first run
 /// computes the tables into the cache, the second reuses them (same hash: the file is not
 /// rewritten). Coarse cell, two rays and a short shear ramp so that it fits in the suite.
-/// KNOWN FAILURE, recorded rather than hidden: with these meso tables the macro picture frame
-/// (and the bias extension) diverge near the end of the motion even at a step factor of 0.5,
-/// while the Cao tables run to 60 deg (issue notes); the forming stage may therefore stop with
-/// exit 3, and then only with the explicit solver's diagnosis.
 TEST(RunCommand, ComputesThenReusesTheCachedTables) {
   const std::string d = tmp_dir("run_cache");
   const std::string src = WOVENFORM_SOURCE_DIR;

@@ -30,11 +30,13 @@ std::string text_of(const fs::path& p) { return wovenform::test::read_file(p.str
 int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
 
 /// The coarse plain cell with a short set: rays k = 0, 1 (and inf, mirrored) to 0.5 % and the
-/// shear to 6 deg. With 1 500 ramp steps the uniaxial ray does not relax in time and fails
-/// (exit 3); the equibiaxial ray and the shear finish.
+/// shear to 6 deg, one-point hexahedra (what is tested is the ranks, not the element: the
+/// cheaper element keeps the test short). With 1 500 ramp steps the uniaxial ray does not relax
+/// in time and fails (exit 3); the equibiaxial ray and the shear finish.
 std::string short_weave(const std::string& dir) {
   json w = json::parse(text_of(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json"));
   w.erase("identification");
+  w["element"] = {{"integration", "uniform_strain"}, {"hourglass_ratio", 1e-4}};
   json& vt = w["virtual_tests"];
   vt["k_values"] = json::array({0, 1, "inf"});
   vt["max_strain"] = 0.005;
@@ -125,9 +127,14 @@ TEST(MpiRanks, TwoRanksGiveTheResultsOfOneProcessBitForBit) {
 TEST(MpiRanks, IdentifyOnTwoRanksMakesTheEvaluationsOfOneProcess) {
   // Two parameters: each Jacobian's two differences are computed at once, one on each rank.
   const std::string dir = tmp_dir("identify");
+  // The shipped cell on the one-point hexahedra: a ramp of 800 steps to 5 deg jolts the
+  // crossovers, which the 2x2x2 points (the default) do not ride; what is tested is the ranks.
+  json w = json::parse(text_of(std::string(WOVENFORM_SOURCE_DIR) + "/data/weaves/plain_glass.json"));
+  w["element"] = {{"integration", "uniform_strain"}, {"hourglass_ratio", 1e-4}};
+  std::ofstream(dir + "/weave.json") << w.dump(1);
   const std::string args =
-      std::string(" --quiet --threads 1 identify ") + WOVENFORM_SOURCE_DIR +
-      "/data/weaves/plain_glass.json --data cao2008/pf_plain_normalized"
+      std::string(" --quiet --threads 1 identify ") + dir +
+      "/weave.json --data cao2008/pf_plain_normalized"
       " --fit K_comp_MPa,virtual_tests/shear_pretension_N_mm --points 4 --density coarse"
       " --max-evals 4 --shear-steps 800 -o ";
   ASSERT_EQ(exit_code(std::system((std::string(WOVENFORM_BINARY) + args + dir + "/one 2>" + dir +
