@@ -284,10 +284,21 @@ double MesoModel::transverse_modulus(int e) const {
   return m;
 }
 
+Vec24 MesoModel::tangent_rows(int e, const Eigen::VectorXd& u, Hex8Result& res) const {
+  const int points = hex8_points(settings_.integration);
+  Nodes8 ue;
+  for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
+  const YarnParams& mat = materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+  hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points], true,
+                res);
+  Vec24 r;
+  for (int j = 0; j < 24; ++j) r(j) = res.K.row(j).cwiseAbs().sum();
+  return r;
+}
+
 Eigen::VectorXd MesoModel::element_row_bound() const {
   const Eigen::VectorXd& u = displacements();
   const int ne = static_cast<int>(mesh_.hexes.size());
-  const int points = hex8_points(settings_.integration);
   element_rows_.resize(ne);
   rows_modulus_.resize(ne);
   // A tangent of every element (automatic differentiation), in kChunks parts summed in order.
@@ -297,13 +308,7 @@ Eigen::VectorXd MesoModel::element_row_bound() const {
     rows.setZero(u.size());
     Hex8Result res;
     for (int e = c * ne / kChunks; e < (c + 1) * ne / kChunks; ++e) {
-      Nodes8 ue;
-      for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
-      const YarnParams& mat =
-          materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-      hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points],
-                    true, res);
-      for (int j = 0; j < 24; ++j) element_rows_[e](j) = res.K.row(j).cwiseAbs().sum();
+      element_rows_[e] = tangent_rows(e, u, res);
       rows_modulus_[e] = transverse_modulus(e);
       for (int a = 0; a < 8; ++a)
         for (int i = 0; i < 3; ++i) rows[3 * mesh_.hexes[e][a] + i] += element_rows_[e](3 * a + i);
@@ -319,7 +324,6 @@ int MesoModel::update_stiffened_rows(Eigen::VectorXd& rows, double growth) const
   const int ne = static_cast<int>(mesh_.hexes.size());
   if (static_cast<int>(rows_modulus_.size()) != ne) return 0;  // no element_row_bound yet
   const Eigen::VectorXd& u = displacements();
-  const int points = hex8_points(settings_.integration);
   std::array<std::vector<std::pair<int, Vec24>>, kChunks> renewed;
   auto chunk = [&](int c) {
     renewed[c].clear();
@@ -327,14 +331,7 @@ int MesoModel::update_stiffened_rows(Eigen::VectorXd& rows, double growth) const
     for (int e = c * ne / kChunks; e < (c + 1) * ne / kChunks; ++e) {
       const double m = transverse_modulus(e);
       if (!(m > growth * rows_modulus_[e])) continue;
-      Nodes8 ue;
-      for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
-      const YarnParams& mat =
-          materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
-      hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points],
-                    true, res);
-      Vec24 r;
-      for (int j = 0; j < 24; ++j) r(j) = res.K.row(j).cwiseAbs().sum();
+      const Vec24 r = tangent_rows(e, u, res);
       renewed[c].emplace_back(e, r);
       rows_modulus_[e] = m;
     }

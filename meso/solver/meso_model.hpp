@@ -136,6 +136,8 @@ class MesoModel {
   /// element_row_bound's rows per element (24 each) and largest transverse modulus [N/mm, MPa].
   mutable std::vector<Vec24> element_rows_;
   mutable std::vector<double> rows_modulus_;
+  /// Row sums |K^e_ij| of element e's tangent at the converged state u (res: scratch) [N/mm].
+  Vec24 tangent_rows(int e, const Eigen::VectorXd& u, Hex8Result& res) const;
   /// Largest transverse tangent modulus over element e's points at the converged state [MPa].
   double transverse_modulus(int e) const;
   std::vector<Eigen::Matrix3d> sigma_, trial_sigma_;

@@ -453,8 +453,10 @@ TEST(IdentifyCommand, FirstEvaluationThatFailsExits3) {
 }
 
 TEST(IdentifyCommand, AParameterOnItsBoundIsSaid) {
-  // At 4 deg the coarse cell's C is above the labs' (0.372 against 0.242 N mm) and falls with
-  // the friction: with the shipped 0.2 as the lower bound the fit stays there.
+  // At 4 deg the coarse cell's C is far from the labs' (0.24 N mm) and monotonic in the friction
+  // over [0.2, 0.4]: the fit ends on a bound. Which one depends on the cell (the one-point
+  // element's C was above and fell with the friction; the 2x2x2 points' C at the file's rate is
+  // below and rises with it); what is checked is that the bound is said, and which.
   const std::string d = tmp_dir("bound");
   std::string err;
   ASSERT_EQ(run("identify " + plain_glass +
@@ -465,10 +467,12 @@ TEST(IdentifyCommand, AParameterOnItsBoundIsSaid) {
       << err;
   std::ifstream in(d + "/out/summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);
-  EXPECT_EQ(s["identified"]["friction"], 0.2);
-  EXPECT_EQ(s["at_bound"]["friction"], "lower");
+  const double f = s["identified"]["friction"].get<double>();
+  ASSERT_TRUE(f == 0.2 || f == 0.4) << f;
+  const std::string side = f == 0.2 ? "lower" : "upper";
+  EXPECT_EQ(s["at_bound"]["friction"], side);
   const nlohmann::json v = nlohmann::json::parse(std::ifstream(d + "/out/identified_weave.json"));
-  EXPECT_EQ(v["identification"]["parameters"][0]["at_bound"], "lower");
+  EXPECT_EQ(v["identification"]["parameters"][0]["at_bound"], side);
 }
 
 TEST(IdentifyCommand, ShortRunOnTheCoarsePlainCell) {

@@ -50,6 +50,9 @@ TEST(MesoPrediction, PlainGlassShearInsideTheLabsBandOfCao2008Fig28) {
   nlohmann::json doc = wc::load_validated(path, wc::schema_dir() + "/weave.schema.json");
   doc["virtual_tests"]["shear_max_deg"] = 50;
   doc["virtual_tests"]["increments_shear"] = 25;
+  // The drive's rate the pre-load was identified at (12 000 steps to 60 deg; the file's 24 000
+  // carry the default mesh through its snap at 4-8 deg, which the coarse cell rides at 12 000).
+  doc["virtual_tests"]["explicit_steps_shear"] = 12000;
   const wm::VirtualTestSpec spec = wm::virtual_tests_from_json(doc, path);
   const wm::CellResult cell =
       wm::mesh_cell(wm::with_density(wm::weave_from_json(doc, path), "coarse"), path);
