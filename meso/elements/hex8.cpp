@@ -177,11 +177,11 @@ void kernel(const Hex8Reference& ref, const Hex8Settings& set, const YarnParams&
       const M3<T> P = upd[p].sigma * cofactor3<T>(F1);
       f += P * (ref.detJ0[p] * G).cast<T>();
       const M3<T> de = upd[p].eps_k - s_n[p].eps_k.cast<T>();
-      T w = T(0.0);
+      double w = 0;  // a diagnostic: values only (no derivatives in the tangent path)
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
-          w += (T(s_n[p].sigma_k(i, j)) + upd[p].sigma_k(i, j)) * de(i, j);
-      dW += ref.detJ0[p] * scalar_value(dh) * 0.5 * scalar_value(w);
+          w += (s_n[p].sigma_k(i, j) + scalar_value(upd[p].sigma_k(i, j))) * scalar_value(de(i, j));
+      dW += ref.detJ0[p] * scalar_value(dh) * 0.5 * w;
     }
   }
 }

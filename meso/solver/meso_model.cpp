@@ -156,8 +156,7 @@ void MesoModel::evaluate(const Eigen::VectorXd& q1, double load_factor, bool tan
         ue0.col(k) = u0.segment<3>(3 * n);
         ue1.col(k) = u1.segment<3>(3 * n);
       }
-      const YarnParams& mat =
-          materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+      const YarnParams& mat = material(e);
       const size_t at = static_cast<size_t>(e) * points;
       hex8_evaluate(refs_[e], settings_, mat, ue0, ue1, &state_[at], tangent, res);
       std::copy_n(res.state.begin(), points, trial_.begin() + at);  // the element's points only
@@ -275,7 +274,7 @@ void MesoModel::update_forms() {
 
 double MesoModel::transverse_modulus(int e) const {
   const int points = hex8_points(settings_.integration);
-  const YarnParams& mat = materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+  const YarnParams& mat = material(e);
   double m = 0;
   for (int p = 0; p < points; ++p) {
     const YarnModuli t = yarn_tangent_moduli(mat, state_[static_cast<size_t>(e) * points + p].eps_k);
@@ -288,7 +287,7 @@ Vec24 MesoModel::tangent_rows(int e, const Eigen::VectorXd& u, Hex8Result& res) 
   const int points = hex8_points(settings_.integration);
   Nodes8 ue;
   for (int k = 0; k < 8; ++k) ue.col(k) = u.segment<3>(3 * mesh_.hexes[e][k]);
-  const YarnParams& mat = materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+  const YarnParams& mat = material(e);
   hex8_evaluate(refs_[e], settings_, mat, ue, ue, &state_[static_cast<size_t>(e) * points], true,
                 res);
   Vec24 r;

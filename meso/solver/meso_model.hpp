@@ -138,6 +138,10 @@ class MesoModel {
   mutable std::vector<double> rows_modulus_;
   /// Row sums |K^e_ij| of element e's tangent at the converged state u (res: scratch) [N/mm].
   Vec24 tangent_rows(int e, const Eigen::VectorXd& u, Hex8Result& res) const;
+  /// The yarn law of element e (one for all, or its yarn's).
+  const YarnParams& material(int e) const {
+    return materials_.size() == 1 ? materials_[0] : materials_[mesh_.hex_yarn[e]];
+  }
   /// Largest transverse tangent modulus over element e's points at the converged state [MPa].
   double transverse_modulus(int e) const;
   std::vector<Eigen::Matrix3d> sigma_, trial_sigma_;
