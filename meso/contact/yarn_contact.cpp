@@ -78,6 +78,27 @@ Eigen::Vector4d shape(const Eigen::Vector2d& xi) {
                                 (1 - a) * (1 + b));
 }
 
+/// Catmull-Rom weights of the span between points 0 and 1 of four (-1, 0, 1, 2) at local
+/// coordinate x in [-1, 1] (t = (x + 1) / 2), with their first and second derivatives in x.
+void catmull_rom(double x, double b[4], double db[4], double ddb[4]) {
+  const double t = 0.5 * (x + 1), t2 = t * t, t3 = t2 * t;
+  b[0] = 0.5 * (-t + 2 * t2 - t3);
+  b[1] = 0.5 * (2 - 5 * t2 + 3 * t3);
+  b[2] = 0.5 * (t + 4 * t2 - 3 * t3);
+  b[3] = 0.5 * (-t2 + t3);
+  db[0] = 0.25 * (-1 + 4 * t - 3 * t2);
+  db[1] = 0.25 * (-10 * t + 9 * t2);
+  db[2] = 0.25 * (1 + 8 * t - 9 * t2);
+  db[3] = 0.25 * (-2 * t + 3 * t2);
+  ddb[0] = 0.125 * (4 - 6 * t);
+  ddb[1] = 0.125 * (-10 + 18 * t);
+  ddb[2] = 0.125 * (8 - 18 * t);
+  ddb[3] = 0.125 * (-2 + 6 * t);
+}
+
+/// Largest sum of the absolute patch weights (1 + t (1 - t) per direction, at t = 1/2).
+constexpr double kPatchWeightSum = 1.5625;
+
 /// Normal penalty law with a C1 ramp of width delta: force p(g) >= 0 [N], dp/dg, energy [mJ].
 /// Penetrations d = -g > 0 beyond the ramp: p = k (delta / 2 + d) (ds <= 0), or, stiffening,
 /// p = k (delta / 2 + ds (exp(d / ds) - 1)) (dp/dd = k exp(d / ds), C1 with the ramp at g = 0).
@@ -160,6 +181,86 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
   gap = normal.dot(p - xm);
   // A little beyond the edge still counts, so that a node on the border of a master surface
   // does not switch in and out of contact between iterations.
+  const double tol = 0.02;
+  return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
+}
+
+std::array<double, 16> YarnContact::patch_weights(const Eigen::Vector2d& xi) {
+  double ba[4], da[4], dda[4], bb[4], db[4], ddb[4];
+  catmull_rom(xi[0], ba, da, dda);
+  catmull_rom(xi[1], bb, db, ddb);
+  std::array<double, 16> w;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) w[i + 4 * j] = ba[i] * bb[j];
+  return w;
+}
+
+bool YarnContact::project_patch(const std::array<Eigen::Vector3d, 16>& net,
+                                const Eigen::Vector3d& p, double& gap, Eigen::Vector2d& xi,
+                                Eigen::Vector3d& normal, const Eigen::Vector2d& start,
+                                Eigen::Matrix3d* dn_dp) {
+  Eigen::Vector3d xm, ta, tb, taa, tbb, tab;
+  auto surface_at = [&](const Eigen::Vector2d& q) {
+    double ba[4], da[4], dda[4], bb[4], db[4], ddb[4];
+    catmull_rom(q[0], ba, da, dda);
+    catmull_rom(q[1], bb, db, ddb);
+    xm.setZero(), ta.setZero(), tb.setZero(), taa.setZero(), tbb.setZero(), tab.setZero();
+    for (int j = 0; j < 4; ++j) {
+      Eigen::Vector3d r = Eigen::Vector3d::Zero(), ra = r, raa = r;  // row j at q[0]
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector3d& x = net[i + 4 * j];
+        r += ba[i] * x, ra += da[i] * x, raa += dda[i] * x;
+      }
+      xm += bb[j] * r, ta += bb[j] * ra, tb += db[j] * r;
+      taa += bb[j] * raa, tbb += ddb[j] * r, tab += db[j] * ra;
+    }
+  };
+  // Newton for the stationary point of |p - x(a, b)|^2 as in project(), with the patch's
+  // second derivatives; Gauss-Newton where its matrix is not positive definite.
+  auto iterate = [&](const Eigen::Vector2d& from) {
+    xi = from;
+    for (int it = 0; it < 20; ++it) {
+      surface_at(xi);
+      const Eigen::Vector3d d = p - xm;
+      double a00 = ta.dot(ta) - taa.dot(d), a11 = tb.dot(tb) - tbb.dot(d);
+      double a01 = ta.dot(tb) - tab.dot(d);
+      const double r0 = ta.dot(d), r1 = tb.dot(d);
+      double det = a00 * a11 - a01 * a01;
+      const double g00 = ta.dot(ta), g11 = tb.dot(tb);
+      const bool newton = a00 > 0 && det > 1e-12 * g00 * g11;
+      if (!newton) a00 = g00, a11 = g11, a01 = ta.dot(tb), det = a00 * a11 - a01 * a01;
+      const Eigen::Vector2d step((a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det);
+      if (!step.allFinite()) return false;
+      xi += step;
+      if (xi.cwiseAbs().maxCoeff() > 3) return false;
+      if (step.norm() < (newton ? 1e-5 : 1e-10)) return true;
+    }
+    return false;
+  };
+  if (!iterate(start) && (start.isZero() || !iterate(Eigen::Vector2d::Zero()))) {
+    xi.setZero();
+    return false;
+  }
+  surface_at(xi);
+  normal = ta.cross(tb);
+  const double nn = normal.norm();
+  if (!(nn > 0)) return false;
+  normal /= nn;
+  gap = normal.dot(p - xm);
+  if (dn_dp) {
+    // The foot moves with p as dxi = A^-1 T^T dp (A the Newton matrix, T = [ta tb]), and the
+    // unit normal with the foot as n_a = (I - n n^T)(ta_a x tb + ta x tb_a) / |ta x tb|.
+    const Eigen::Vector3d d = p - xm;
+    Eigen::Matrix2d A;
+    A << ta.dot(ta) - taa.dot(d), ta.dot(tb) - tab.dot(d), ta.dot(tb) - tab.dot(d),
+        tb.dot(tb) - tbb.dot(d);
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - normal * normal.transpose();
+    Eigen::Matrix<double, 3, 2> dn, T;
+    dn.col(0) = P * (taa.cross(tb) + ta.cross(tab)) / nn;
+    dn.col(1) = P * (tab.cross(tb) + ta.cross(tbb)) / nn;
+    T << ta, tb;
+    *dn_dp = dn * A.inverse() * T.transpose();
+  }
   const double tol = 0.02;
   return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
 }
@@ -261,6 +362,9 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
         if (j != i && faces_[j].yarn == f.yarn) f.neighbour[k] = j;
       f.free_edge[k] = f.neighbour[k] < 0 && !(on_cut[a] && on_cut[b]);
     }
+  for (Face& f : faces_)
+    for (int k = 0; k < 4; ++k) f.net[k] = f.nodes[k];
+  if (settings_.smooth_surfaces) build_nets(mesh);
   if (settings_.search_margin_mm < 0) settings_.search_margin_mm = edge_sum / std::max(edges, 1);
   if (settings_.max_depth_mm < 0) settings_.max_depth_mm = 0.25 * settings_.search_margin_mm;
   state_.assign(slaves_.size(), {});
@@ -269,22 +373,139 @@ YarnContact::YarnContact(const HexMesh& mesh, ContactSettings s)
   last_hit_.assign(slaves_.size(), -1);
 }
 
+void YarnContact::build_nets(const HexMesh& mesh) {
+  // Periodic images are one vertex of a yarn's surface: rep[n] the class's first node, off[n]
+  // the cell vectors from it (X[n] = X[rep] + off Lx, Ly). X[image] = X[node] - shift.
+  const int nn = num_nodes_;
+  std::vector<std::vector<std::pair<int, std::array<int, 2>>>> link(nn);
+  for (const PeriodicPair& pp : mesh.periodic) {
+    link[pp.node].push_back({pp.image, {-pp.shift_x, -pp.shift_y}});
+    link[pp.image].push_back({pp.node, {pp.shift_x, pp.shift_y}});
+  }
+  std::vector<int> rep(nn, -1);
+  std::vector<std::array<int, 2>> off(nn, {0, 0});
+  for (int n0 = 0; n0 < nn; ++n0) {
+    if (rep[n0] >= 0) continue;
+    std::vector<int> todo{n0};
+    rep[n0] = n0;
+    while (!todo.empty()) {
+      const int n = todo.back();
+      todo.pop_back();
+      for (const auto& [m, s] : link[n])
+        if (rep[m] < 0) rep[m] = n0, off[m] = {off[n][0] + s[0], off[n][1] + s[1]}, todo.push_back(m);
+    }
+  }
+  // Faces at each vertex, and the face on each edge, of the same yarn (vertices as classes).
+  std::map<std::pair<int, int>, std::vector<int>> at_vertex;  // (yarn, rep) -> faces
+  for (int i = 0; i < static_cast<int>(faces_.size()); ++i)
+    for (int k = 0; k < 4; ++k) at_vertex[{faces_[i].yarn, rep[faces_[i].nodes[k]]}].push_back(i);
+  auto pos = [&](int g, int v) {  // position of vertex v in face g, or -1
+    for (int m = 0; m < 4; ++m)
+      if (rep[faces_[g].nodes[m]] == v) return m;
+    return -1;
+  };
+  struct Slot {
+    int node = -1;
+    std::array<int, 2> shift{};
+  };
+  for (int i = 0; i < static_cast<int>(faces_.size()); ++i) {
+    Face& f = faces_[i];
+    std::array<int, 4> v;
+    for (int k = 0; k < 4; ++k) v[k] = rep[f.nodes[k]];
+    // A face's nodes in f's frame: its node plus the cell vectors that bring its copy of a
+    // shared vertex onto f's.
+    auto frame = [&](int g, int vertex, int k) -> std::array<int, 2> {
+      const int n = faces_[g].nodes[pos(g, vertex)];
+      return {off[f.nodes[k]][0] - off[n][0], off[f.nodes[k]][1] - off[n][1]};
+    };
+    bool regular = true;
+    std::array<const std::vector<int>*, 4> ring{};
+    for (int k = 0; k < 4 && regular; ++k) {
+      ring[k] = &at_vertex[{f.yarn, v[k]}];
+      regular = ring[k]->size() == 4 && std::adjacent_find(v.begin(), v.end()) == v.end() &&
+                v[0] != v[2] && v[1] != v[3] && v[0] != v[3];
+    }
+    if (!regular) continue;
+    // The other face on edge k (vertices k, k+1).
+    std::array<int, 4> across{-1, -1, -1, -1};
+    for (int k = 0; k < 4 && regular; ++k) {
+      for (int g : *ring[k])
+        if (g != i && pos(g, v[(k + 1) % 4]) >= 0) across[k] = across[k] < 0 ? g : -2;
+      regular = across[k] >= 0;
+    }
+    if (!regular) continue;
+    std::array<Slot, 16> net;
+    auto slot = [&](int a, int b) -> Slot& { return net[(a + 1) + 4 * (b + 1)]; };
+    // Node of face g next to vertex a that is not vertex b, in f's frame (k: a is f's node k).
+    auto beside = [&](int g, int k, int b) {
+      const int m = pos(g, v[k]);
+      for (int step : {1, 3}) {
+        const int n = faces_[g].nodes[(m + step) % 4];
+        if (rep[n] != b) return Slot{n, frame(g, v[k], k)};
+      }
+      return Slot{};
+    };
+    const int c[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};  // grid position of node k
+    for (int k = 0; k < 4; ++k) slot(c[k][0], c[k][1]) = Slot{f.nodes[k], {0, 0}};
+    slot(0, -1) = beside(across[0], 0, v[1]), slot(1, -1) = beside(across[0], 1, v[0]);
+    slot(2, 0) = beside(across[1], 1, v[2]), slot(2, 1) = beside(across[1], 2, v[1]);
+    slot(1, 2) = beside(across[2], 2, v[3]), slot(0, 2) = beside(across[2], 3, v[2]);
+    slot(-1, 1) = beside(across[3], 3, v[0]), slot(-1, 0) = beside(across[3], 0, v[3]);
+    // The diagonal face at node k (the fourth face there) and its node opposite the vertex; it
+    // must continue both neighbours (its nodes beside the vertex are theirs).
+    const int diag[4][2] = {{-1, -1}, {2, -1}, {2, 2}, {-1, 2}};
+    for (int k = 0; k < 4 && regular; ++k) {
+      const int e0 = across[k], e1 = across[(k + 3) % 4];
+      int d = -1;
+      for (int g : *ring[k])
+        if (g != i && g != e0 && g != e1) d = g;
+      regular = d >= 0;
+      if (!regular) break;
+      const int m = pos(d, v[k]);
+      const int nb1 = rep[faces_[d].nodes[(m + 1) % 4]], nb3 = rep[faces_[d].nodes[(m + 3) % 4]];
+      const int s0 = rep[beside(e0, k, v[(k + 1) % 4]).node];
+      const int s1 = rep[beside(e1, k, v[(k + 3) % 4]).node];
+      regular = (nb1 == s0 && nb3 == s1) || (nb1 == s1 && nb3 == s0);
+      slot(diag[k][0], diag[k][1]) = Slot{faces_[d].nodes[(m + 2) % 4], frame(d, v[k], k)};
+    }
+    for (const Slot& q : net) regular = regular && q.node >= 0;
+    if (!regular) continue;
+    f.net_size = 16;
+    for (int q = 0; q < 16; ++q) f.net[q] = net[q].node, f.net_shift[q] = net[q].shift;
+  }
+}
+
+int YarnContact::smoothed_faces() const {
+  int n = 0;
+  for (const Face& f : faces_) n += f.net_size == 16;
+  return n;
+}
+
+std::array<double, 16> YarnContact::weights(int f, const Eigen::Vector2d& xi) const {
+  if (faces_[f].net_size == 16) return patch_weights(xi);
+  std::array<double, 16> w{};
+  const Eigen::Vector4d N = shape(xi);
+  for (int k = 0; k < 4; ++k) w[k] = N[k];
+  return w;
+}
+
 bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   auto x = [&](int n) -> Eigen::Vector3d { return X_[n] + u.segment<3>(3 * n); };
+  const Eigen::Vector3d cx = Lx_ * (Eigen::Vector3d::UnitX() + H.col(0));
+  const Eigen::Vector3d cy = Ly_ * (Eigen::Vector3d::UnitY() + H.col(1));
+  face_geometry(u, cx, cy);  // the patches' distance from their quads widens their boxes
   const double m = settings_.search_margin_mm + settings_.ramp_mm;
   std::vector<Eigen::AlignedBox3d> boxes;
   boxes.reserve(faces_.size());
-  for (const Face& f : faces_) {
+  for (size_t f = 0; f < faces_.size(); ++f) {
     Eigen::AlignedBox3d b;
-    for (int n : f.nodes) b.extend(x(n));
-    b.min().array() -= m;
-    b.max().array() += m;
+    for (int n : faces_[f].nodes) b.extend(x(n));
+    b.min().array() -= m + geo_[f].dev;
+    b.max().array() += m + geo_[f].dev;
     boxes.push_back(b);
   }
   BoxTree tree;
   tree.build(std::move(boxes));
-  const Eigen::Vector3d cx = Lx_ * (Eigen::Vector3d::UnitX() + H.col(0));
-  const Eigen::Vector3d cy = Ly_ * (Eigen::Vector3d::UnitY() + H.col(1));
   const int range = settings_.periodic ? 1 : 0;
   std::vector<Candidate> cand;
   std::vector<int> hits;
@@ -304,7 +525,7 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   const auto same = [](const Candidate& a, const Candidate& b) {
     return a.slave == b.slave && a.face == b.face && a.sx == b.sx && a.sy == b.sy;
   };
-  const bool changed = cand.size() != candidates_.size() ||
+  const bool changed = first_.size() != slaves_.size() + 1 || cand.size() != candidates_.size() ||
                        !std::equal(cand.begin(), cand.end(), candidates_.begin(), same);
   if (!changed) return false;
   // Slaves whose candidates are unchanged keep their projections' warm starts and their sleep.
@@ -330,7 +551,6 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   if (offset_.empty()) {  // first search: the reference state
     offset_.assign(slaves_.size(), 0.0);
     if (settings_.stress_free_start) {
-      face_geometry(u);
       const double g_start = settings_.start_gap_fraction * settings_.ramp_mm;
       for (int s = 0; s < static_cast<int>(slaves_.size()); ++s) {
         const Hit hit = closest(s, u, cx, cy);
@@ -352,11 +572,15 @@ const std::vector<std::vector<int>>& YarnContact::couplings() const {
     std::vector<int> g;
     const int ns = slaves_[c.slave].node;
     for (int i = 0; i < 3; ++i) g.push_back(3 * ns + i);
-    for (int n : faces_[c.face].nodes)
-      for (int i = 0; i < 3; ++i) g.push_back(3 * n + i);
+    const Face& F = faces_[c.face];
+    bool hx = c.sx != 0, hy = c.sy != 0;
+    for (int q = 0; q < F.net_size; ++q) {
+      for (int i = 0; i < 3; ++i) g.push_back(3 * F.net[q] + i);
+      hx = hx || F.net_shift[q][0] != 0, hy = hy || F.net_shift[q][1] != 0;
+    }
     for (int i = 0; i < 3; ++i) {
-      if (c.sx) g.push_back(3 * num_nodes_ + i);
-      if (c.sy) g.push_back(3 * num_nodes_ + 3 + i);
+      if (hx) g.push_back(3 * num_nodes_ + i);
+      if (hy) g.push_back(3 * num_nodes_ + 3 + i);
     }
     groups_.push_back(std::move(g));
   }
@@ -374,7 +598,7 @@ void YarnContact::fluctuation_change(const Eigen::VectorXd& u0, const DriverH& H
   face_move_.resize(faces_.size());
   for (size_t f = 0; f < faces_.size(); ++f) {
     double m = 0;
-    for (int n : faces_[f].nodes) m = std::max(m, node_move_[n]);
+    for (int q = 0; q < faces_[f].net_size; ++q) m = std::max(m, node_move_[faces_[f].net[q]]);
     face_move_[f] = m;
   }
 }
@@ -385,13 +609,34 @@ double YarnContact::relative_move(int s, double reach, double dH) const {
   return node_move_[slaves_[s].node] + m + reach * dH;
 }
 
-void YarnContact::face_geometry(const Eigen::VectorXd& u) {
+void YarnContact::face_geometry(const Eigen::VectorXd& u, const Eigen::Vector3d& cx,
+                                const Eigen::Vector3d& cy) {
   geo_.resize(faces_.size());
   for (size_t f = 0; f < faces_.size(); ++f) {
     FaceGeometry& g = geo_[f];
+    const Face& F = faces_[f];
     for (int k = 0; k < 4; ++k) {
-      const int n = faces_[f].nodes[k];
+      const int n = F.nodes[k];
       g.x[k] = X_[n] + u.segment<3>(3 * n);
+    }
+    g.dev = 0;
+    if (F.net_size == 16) {
+      for (int q = 0; q < 16; ++q) {
+        const int n = F.net[q];
+        g.net[q] = X_[n] + u.segment<3>(3 * n) + F.net_shift[q][0] * cx + F.net_shift[q][1] * cy;
+      }
+      // Distance of the patch from the bilinear quad (class comment): the second differences
+      // along a (rows j = -1..2) and along b (columns i = 0, 1).
+      double da = 0, db = 0;
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 2; ++i)
+          da = std::max(da, (g.net[i + 4 * j] - 2 * g.net[i + 1 + 4 * j] + g.net[i + 2 + 4 * j])
+                                .norm());
+      for (int i = 1; i < 3; ++i)
+        for (int j = 0; j < 2; ++j)
+          db = std::max(db, (g.net[i + 4 * j] - 2 * g.net[i + 4 * j + 4] + g.net[i + 4 * j + 8])
+                                .norm());
+      g.dev = 1.25 / 8 * da + db / 8;
     }
     g.centre = 0.25 * (g.x[0] + g.x[1] + g.x[2] + g.x[3]);
     const Eigen::Vector3d a = g.x[2] - g.x[0], b = g.x[3] - g.x[1];
@@ -410,6 +655,8 @@ void YarnContact::face_geometry(const Eigen::VectorXd& u) {
       g.r2 = std::max(g.r2, e.squaredNorm());
       g.warp = std::max(g.warp, std::abs(g.normal.dot(e)));
     }
+    g.warp += g.dev;
+    if (g.dev > 0) g.r2 = std::pow(std::sqrt(g.r2) + g.dev, 2);
   }
 }
 
@@ -472,9 +719,12 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
         // kappa per mm (its diagonals change by twice the motion, the unit vector by twice the
         // relative change of a x b), dc moves by 1, the warp and the radius by 2 each; 10 % for
         // the second-order terms, which the cap at 5 % of the shorter diagonal keeps below that.
+        // A patch's distance from its quad (in w and r) grows by at most 1.125 per unit motion
+        // of its net's nodes (each second difference by 4), and the margin by 3.15 times that.
         const double da = G.da, db = G.db;
         const double kappa = 4 * (da + db) / ndn;
-        const double L = 1.1 * (7.3 + kappa * (2 * dc.norm() + 2 * r));
+        const double patch = faces_[cd.face].net_size == 16 ? 3.6 : 0.0;
+        const double L = 1.1 * (7.3 + patch + kappa * (2 * dc.norm() + 2 * r));
         clear = margin > 0 ? std::min({clear, margin / L, 0.05 * std::min(da, db)}) : 0.0;
       }
       if (g_est - slack >= window || g_est + slack < -settings_.max_depth_mm) return;
@@ -500,7 +750,9 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     }
     Hit h;
     h.candidate = c;
-    const bool inside = project(xm, p, h.gap, h.xi, h.normal, foot_[c]);
+    const bool smooth = faces_[cd.face].net_size == 16;
+    const bool inside = smooth ? project_patch(G.net, p, h.gap, h.xi, h.normal, foot_[c])
+                               : project(xm, p, h.gap, h.xi, h.normal, foot_[c]);
     foot_[c] = h.xi;
     if (b == nb) {
       if (nb == 8) return;  // more yarns than a crossing can hold: keep the first ones
@@ -510,6 +762,8 @@ YarnContact::Hit YarnContact::closest(int s, const Eigen::VectorXd& u, const Eig
     // (1e-9: a node on a shared border, e.g. matching meshes, stays with the face projection.)
     const bool strictly = inside && h.xi.cwiseAbs().maxCoeff() <= 1 + 1e-9;
     B.projected = B.projected || strictly;
+    // Beyond a patch's border the next patch, whose surface continues this one's, projects it.
+    if (smooth && !strictly) return;
     if (!strictly) {
       Hit e = h;
       std::array<int, 2> ek;
@@ -583,13 +837,13 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
                              Eigen::VectorXd& f, std::vector<Eigen::Triplet<double>>& K,
                              const common::WorkSharing* sharing) {
   fluctuation_change(u0, H0, u1, H1);
-  face_geometry(u1);
+  const Step step{Lx_ * (Eigen::Vector3d::UnitX() + H1.col(0)),
+                  Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1)), (H1 - H0).norm()};
+  face_geometry(u1, step.cx, step.cy);
   trial_move_.assign(slaves_.size(), 0.0);
   // The slaves in kParts fixed parts, on the lent threads (none with a tangent). Each part
   // lists its forces; they are added in the slaves' order, as on one thread.
   const int n = static_cast<int>(slaves_.size());
-  const Step step{Lx_ * (Eigen::Vector3d::UnitX() + H1.col(0)),
-                  Ly_ * (Eigen::Vector3d::UnitY() + H1.col(1)), (H1 - H0).norm()};
   auto part = [&](int c) {
     Part& P = parts_[c];
     P.forces.clear();
@@ -604,9 +858,16 @@ double YarnContact::evaluate(const Eigen::VectorXd& u0, const DriverH& H0,
     for (const SlaveForce& sf : P.forces) {
       f.segment<3>(3 * slaves_[sf.slave].node) -= sf.F;  // -J^T F, J = dr/d(dofs of the pair)
       const Candidate& cd = candidates_[sf.candidate];
-      for (int k = 0; k < 4; ++k) f.segment<3>(3 * faces_[cd.face].nodes[k]) += sf.N[k] * sf.F;
-      if (cd.sx) f.segment<3>(3 * num_nodes_) += cd.sx * Lx_ * sf.F;
-      if (cd.sy) f.segment<3>(3 * num_nodes_ + 3) += cd.sy * Ly_ * sf.F;
+      const Face& F = faces_[cd.face];
+      // r = x_s - sx cx - sy cy - sum_q N_q (x_q + shift_q . (cx, cy)): on the drivers
+      // (dcx/dH_0 = Lx) the image's and the net points' shifts.
+      double sx = cd.sx, sy = cd.sy;
+      for (int q = 0; q < F.net_size; ++q) {
+        f.segment<3>(3 * F.net[q]) += sf.N[q] * sf.F;
+        sx += sf.N[q] * F.net_shift[q][0], sy += sf.N[q] * F.net_shift[q][1];
+      }
+      if (sx != 0) f.segment<3>(3 * num_nodes_) += sx * Lx_ * sf.F;
+      if (sy != 0) f.segment<3>(3 * num_nodes_ + 3) += sy * Ly_ * sf.F;
     }
     energy += P.energy;
     skipped_ += P.skipped;
@@ -621,7 +882,7 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
   const double mu = settings_.friction, delta = settings_.ramp_mm;
   const Eigen::Vector3d &cx1 = step.cx, &cy1 = step.cy;
   const double dH = step.dH;
-  using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 21>;
+  using Mat = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 57>;
   PointState& st = trial_[s];
   const PointState& old = state_[s];
   st = PointState{};
@@ -644,9 +905,11 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
     double reach = 0;
     for (int c = first_[s]; c < first_[s + 1]; ++c) {
       const Candidate& cd = candidates_[c];
-      const Eigen::Vector2d S(cd.sx * Lx_, cd.sy * Ly_);
-      for (int n : faces_[cd.face].nodes)
-        reach = std::max(reach, ((X_[ns] - X_[n]).head<2>() - S).norm());
+      const Face& F = faces_[cd.face];
+      for (int q = 0; q < F.net_size; ++q) {
+        const Eigen::Vector2d S((cd.sx - F.net_shift[q][0]) * Lx_, (cd.sy - F.net_shift[q][1]) * Ly_);
+        reach = std::max(reach, ((X_[ns] - X_[F.net[q]]).head<2>() - S).norm());
+      }
     }
     trial_move_[s] = relative_move(s, reach, dH);
     z = Sleep{budget, trial_move_[s], reach};
@@ -655,14 +918,19 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
   const double best_gap = hit.gap + offset_[s];
   if (best_gap >= delta) return 0;
   const Candidate& cd = candidates_[hit.candidate];
-  const Eigen::Vector4d N = shape(hit.xi);
-  const std::array<int, 4>& fn = faces_[cd.face].nodes;
-  // r = x_s - sum N_a x_a - sx cx - sy cy (cx = Lx (e_x + H e_x), cy likewise): its increment
-  // at the fixed projection point.
+  const Face& face = faces_[cd.face];
+  const std::array<double, 16> N = weights(cd.face, hit.xi);
+  // r = x_s - sum N_q (x_q + shift_q . (cx, cy)) - sx cx - sy cy (cx = Lx (e_x + H e_x), cy
+  // likewise): its increment at the fixed projection point; sx, sy the drivers' coefficients.
   Eigen::Vector3d dr = u1.segment<3>(3 * ns) - u0.segment<3>(3 * ns);
-  for (int k = 0; k < 4; ++k) dr -= N[k] * (u1.segment<3>(3 * fn[k]) - u0.segment<3>(3 * fn[k]));
-  if (cd.sx) dr -= cd.sx * Lx_ * (H1.col(0) - H0.col(0));
-  if (cd.sy) dr -= cd.sy * Ly_ * (H1.col(1) - H0.col(1));
+  double sx = cd.sx, sy = cd.sy;
+  for (int q = 0; q < face.net_size; ++q) {
+    const int m = face.net[q];
+    dr -= N[q] * (u1.segment<3>(3 * m) - u0.segment<3>(3 * m));
+    sx += N[q] * face.net_shift[q][0], sy += N[q] * face.net_shift[q][1];
+  }
+  if (sx != 0) dr -= sx * Lx_ * (H1.col(0) - H0.col(0));
+  if (sy != 0) dr -= sy * Ly_ * (H1.col(1) - H0.col(1));
   const double kn = settings_.penalty_N_mm3 * slaves_[s].area;
   const double kt = settings_.tangential_ratio * kn;
   double pn, dpn, wn;
@@ -693,23 +961,24 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
   st.energy = wn + t.squaredNorm() / (2 * kt);
   part.forces.push_back({s, hit.candidate, N, F});
   if (K) {
-    // Generalized dofs of the pair and J.
-    std::array<int, 21> dofs;
+    // Generalized dofs of the pair and J (a net node may come twice: its entries add up).
+    std::array<int, 57> dofs;
     int nd = 0;
     for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * ns + i;
-    for (int m : fn)
-      for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * m + i;
+    for (int q = 0; q < face.net_size; ++q)
+      for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * face.net[q] + i;
     const int nd0 = nd;
-    if (cd.sx)
+    if (sx != 0)
       for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * num_nodes_ + i;
-    if (cd.sy)
+    if (sy != 0)
       for (int i = 0; i < 3; ++i) dofs[nd++] = 3 * num_nodes_ + 3 + i;
     Mat J = Mat::Zero(3, nd);
     J.block<3, 3>(0, 0).setIdentity();
-    for (int k = 0; k < 4; ++k) J.block<3, 3>(0, 3 + 3 * k) = -N[k] * Eigen::Matrix3d::Identity();
+    for (int q = 0; q < face.net_size; ++q)
+      J.block<3, 3>(0, 3 + 3 * q) = -N[q] * Eigen::Matrix3d::Identity();
     int col = nd0;
-    if (cd.sx) J.block<3, 3>(0, col) = -cd.sx * Lx_ * Eigen::Matrix3d::Identity(), col += 3;
-    if (cd.sy) J.block<3, 3>(0, col) = -cd.sy * Ly_ * Eigen::Matrix3d::Identity();
+    if (sx != 0) J.block<3, 3>(0, col) = -sx * Lx_ * Eigen::Matrix3d::Identity(), col += 3;
+    if (sy != 0) J.block<3, 3>(0, col) = -sy * Ly_ * Eigen::Matrix3d::Identity();
     Eigen::Matrix3d dF = n * dp_dr + dt_dr + dt_dp * dp_dr;
     // On a border edge the normal is (x_s - q) / g (g signed: negative below a valley) and
     // turns with the slave (q slides along the edge, or stays at a corner):
@@ -717,7 +986,16 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
     if (hit.on_border && std::abs(hit.gap) > 1e-12)
       dF += (pn / hit.gap) * (Eigen::Matrix3d::Identity() - n * n.transpose() -
                               hit.edge * hit.edge.transpose());
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 21, 21> Ke =
+    // On a patch the normal turns with the slave as the patch curves under it.
+    if (face.net_size == 16) {
+      const Eigen::Vector3d p = X_[ns] + u1.segment<3>(3 * ns) - cd.sx * cx1 - cd.sy * cy1;
+      double g;
+      Eigen::Vector2d xi;
+      Eigen::Vector3d nn;
+      Eigen::Matrix3d dn_dp;
+      if (project_patch(geo_[cd.face].net, p, g, xi, nn, hit.xi, &dn_dp)) dF += pn * dn_dp;
+    }
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 57, 57> Ke =
         -J.transpose() * dF * J;
     for (int a = 0; a < nd; ++a)
       for (int b = 0; b < nd; ++b)
@@ -728,7 +1006,8 @@ double YarnContact::examine(int s, const Eigen::VectorXd& u0, const DriverH& H0,
 
 void YarnContact::add_row_bound(Eigen::VectorXd& rows) const {
   // |dF/dr| <= (1 + k_t / k_n) sqrt(3) k_n per component row; r = x_s - sum N_a x_a with
-  // sum N_a = 1 gives at most 2 |dF/dr| on the slave row and on each master row.
+  // |N_a| <= 1 and sum |N_a| <= W (1 bilinear, 1.5625 on a patch, whose weights can be
+  // negative) gives at most (1 + W) |dF/dr| on the slave row and on each master row.
   // The sums depend on the candidates only: kept until the next search changes them.
   // With the stiffening law the normal stiffness of a slave is k times its committed factor: the
   // sums take each factor with a reserve of 1.5 and are rebuilt when a factor comes within 10 %
@@ -741,14 +1020,17 @@ void YarnContact::add_row_bound(Eigen::VectorXd& rows) const {
   if (row_bound_stale_ || outgrown || row_bound_.size() != rows.size()) {
     row_bound_.setZero(rows.size());
     bound_factor_.resize(slaves_.size());
-    const double c = 2 * std::sqrt(3.0) * (1 + settings_.tangential_ratio);
+    const double W = settings_.smooth_surfaces ? kPatchWeightSum : 1.0;  // max sum |N_q|
+    const double c = (1 + W) * std::sqrt(3.0) * (1 + settings_.tangential_ratio);
     std::vector<int> seen;
     for (int s = 0; s < ns; ++s) {
       bound_factor_[s] = reserve * state_[s].stiffness_factor;
       const double k = c * settings_.penalty_N_mm3 * slaves_[s].area * bound_factor_[s];
       seen.assign(1, slaves_[s].node);
-      for (int q = first_[s]; q < first_[s + 1]; ++q)
-        for (int n : faces_[candidates_[q].face].nodes) seen.push_back(n);
+      for (int q = first_[s]; q < first_[s + 1]; ++q) {
+        const Face& F = faces_[candidates_[q].face];
+        for (int m = 0; m < F.net_size; ++m) seen.push_back(F.net[m]);
+      }
       std::sort(seen.begin(), seen.end());
       seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
       for (int n : seen) row_bound_.segment<3>(3 * n).array() += k;

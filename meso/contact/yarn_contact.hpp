@@ -32,6 +32,18 @@
 /// the node, the body's other faces that cannot come nearer than its hit (their distance
 /// bounded from the centroid's plane, the warp and the circumradius) are passed over: the
 /// valley rule is off for such a body, so only a nearer point could change its hit.
+/// Smoothed master surfaces (settings.smooth_surfaces): a face whose yarn surface is a regular
+/// quad grid around it (its eight neighbours, across the cell's cut as well: the images) is the
+/// tensor-product Catmull-Rom patch of that 4 x 4 net instead of its bilinear quad. The patches
+/// pass through the nodes and join with a continuous tangent plane, so a node sliding over a
+/// yarn sees a continuous surface and normal (the faceted surface turns its normal by the facet
+/// angle at each edge, and a pressed node jumps from one face's normal to the next). The gap is
+/// the distance to the closest point of the patch, the force on the net's nodes -p n B_i (B_i
+/// the patch weights there, which sum to one), hence the gradient of the penalty energy as on
+/// the faceted surface. A face without the full net (an open surface's border) stays bilinear
+/// with the edge rules above. The distant-slave bound takes the patch's distance from the
+/// bilinear quad (at most 1.25/8 of the net's largest second difference along the face plus
+/// 1/8 across it) into the face's warp and radius.
 /// Units mm, N.
 #include <array>
 #include <vector>
@@ -63,6 +75,9 @@ struct ContactSettings {
   /// only the force k ramp (1 - fraction)^2 / 2 instead of the pre-load of the meshed gap.
   bool stress_free_start = false;
   double start_gap_fraction = 0.95;
+  /// Master faces as Catmull-Rom patches of their 4 x 4 nets where the net is complete (class
+  /// comment); false: bilinear faces.
+  bool smooth_surfaces = false;
 };
 
 /// Diagnostics at the converged state.
@@ -120,6 +135,19 @@ class YarnContact : public ExtraForm {
   static bool edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
                        double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
                        Eigen::Vector3d& edge, std::array<int, 2>& edges);
+  /// The closest point of p on the Catmull-Rom patch of a 4 x 4 net (slot (i, j) = (i + 1) +
+  /// 4 (j + 1), i, j in -1..2; the face is the span of slots (0, 0), (1, 0), (1, 1), (0, 1),
+  /// local coordinates in [-1, 1]^2): gap along the patch's unit normal (the orientation of the
+  /// bilinear face of the same corners), local coordinates, normal. False as project().
+  /// dn_dp (if given): the turning of the normal at the foot with p (the patch's curvature).
+  static bool project_patch(const std::array<Eigen::Vector3d, 16>& net, const Eigen::Vector3d& p,
+                            double& gap, Eigen::Vector2d& xi, Eigen::Vector3d& normal,
+                            const Eigen::Vector2d& start = Eigen::Vector2d::Zero(),
+                            Eigen::Matrix3d* dn_dp = nullptr);
+  /// The 16 patch weights at xi (slot order of project_patch); they sum to one.
+  static std::array<double, 16> patch_weights(const Eigen::Vector2d& xi);
+  /// Faces that are smoothed patches (their net complete), of all faces.
+  int smoothed_faces() const;
 
  private:
   struct Face {
@@ -127,7 +155,15 @@ class YarnContact : public ExtraForm {
     int yarn;
     std::array<bool, 4> free_edge = {};  ///< edge k (node k to k+1) bounds an open surface
     std::array<int, 4> neighbour = {-1, -1, -1, -1};  ///< face across edge k (same yarn), or -1
+    /// The nodes that place the surface: the 4 corners (bilinear), or the 16 of the patch's net
+    /// (smooth), each at its node's position plus shift (in cell vectors: the image across the
+    /// cut that continues this face).
+    int net_size = 4;
+    std::array<int, 16> net{};
+    std::array<std::array<int, 2>, 16> net_shift{};
   };
+  /// The nets of the faces whose yarn surface is a regular grid around them (smooth_surfaces).
+  void build_nets(const HexMesh& mesh);
   /// A face at the displacements of the evaluation, in the cell (no periodic shift).
   struct FaceGeometry {
     std::array<Eigen::Vector3d, 4> x;  ///< corners [mm]
@@ -136,11 +172,13 @@ class YarnContact : public ExtraForm {
     double ndn = 0;                    ///< |diagonal a x diagonal b| [mm^2]
     double da = 0, db = 0;             ///< diagonal lengths [mm]
     double r2 = 0;                     ///< squared circumradius about the centroid [mm^2]
-    double warp = 0;                   ///< largest corner distance from the centroid's plane [mm]
+    double warp = 0;  ///< largest distance of the surface from the centroid's plane [mm]
+    double dev = 0;   ///< bound of the patch's distance from the bilinear quad (0: bilinear) [mm]
+    std::array<Eigen::Vector3d, 16> net;  ///< smooth faces: the net's points [mm]
   };
-  /// geo_ of every face at displacements u (once per evaluation: each face is a candidate of
-  /// about a dozen slaves).
-  void face_geometry(const Eigen::VectorXd& u);
+  /// geo_ of every face at displacements u and image vectors cx, cy (once per evaluation: each
+  /// face is a candidate of about a dozen slaves). For a smooth face r2 and warp include dev.
+  void face_geometry(const Eigen::VectorXd& u, const Eigen::Vector3d& cx, const Eigen::Vector3d& cy);
   struct Slave {
     int node, yarn;
     double area;  ///< tributary reference area [mm^2]
@@ -168,9 +206,11 @@ class YarnContact : public ExtraForm {
   static constexpr int kParts = 16;  // slaves differ in cost (pressed or distant): small parts
   struct SlaveForce {
     int slave, candidate;
-    Eigen::Vector4d N;  ///< shape functions at the foot point
-    Eigen::Vector3d F;  ///< contact force on the slave [N]
+    std::array<double, 16> N;  ///< weights of the face's net nodes at the foot point
+    Eigen::Vector3d F;         ///< contact force on the slave [N]
   };
+  /// The weights of face f's net nodes at xi (bilinear shape functions or patch weights).
+  std::array<double, 16> weights(int f, const Eigen::Vector2d& xi) const;
   struct Part {
     std::vector<SlaveForce> forces;
     double energy = 0;

@@ -311,6 +311,7 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
                                 : c.at("penalty_scale").get<double>() * E_T / t_min;
   s.contact.stiffening_depth_mm = c.at("stiffening_depth_thickness").get<double>() * t_min;
   s.contact.two_pass = c.at("two_pass");
+  s.contact.smooth_surfaces = c.at("surface").get<std::string>() == "smoothed";
   s.contact.ramp_mm = c.at("ramp_gaps").get<double>() * w.value("gap_mm", 0.01);
   // The default depth window (two search margins, ~ an element) reaches through the thin end of
   // a lens: the node then "penetrates" the far face of the other yarn by most of its thickness
