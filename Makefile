@@ -17,9 +17,10 @@ demo: configure
 	@$(BUILD)/pipelines/wovenform form data/scenes/square_box.json -o out/demo
 	@echo "demo: results in out/demo (summary.json, history.csv, elements.csv, result.xdmf for ParaView, shear_angle.png)"
 
-# Tests run one at a time: several of them share a scratch folder under the system temp dir.
+# Tests run $(JOBS) at a time; each test process has a temp dir of its own
+# (tests/support/private_tmpdir.cpp).
 test: build
-	@cd $(BUILD) && ctest --output-on-failure
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 bench: configure
 	@cmake --build $(BUILD) -j $(JOBS) --target wovenform_bench

@@ -1,9 +1,10 @@
-# One test executable per source folder; every .cpp in the folder is part of it.
+# One test executable per source folder; every .cpp in the folder is part of it, with
+# support/private_tmpdir.cpp (a temp dir per test process, so that ctest -j runs tests at once).
 include(GoogleTest)
 foreach(part common meso macro pipelines)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*.cpp)
   if(sources)
-    add_executable(test_${part} ${sources})
+    add_executable(test_${part} ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/private_tmpdir.cpp)
     target_link_libraries(test_${part} PRIVATE wovenform_pipelines GTest::gtest_main wovenform_warnings)
     target_compile_definitions(test_${part} PRIVATE
       WOVENFORM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
