@@ -183,6 +183,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   summary["elements"] = cell.checks.hexahedra;
   summary["dof"] = cases.empty() ? 0 : cases[0].dof;
   summary["mesh_time_s"] = mesh_s;
+  summary["section_fit"] = cell.fit.to_json();
   summary["threads"] = o.threads;
   summary["mpi_ranks"] = n_ranks;
   summary["method"] =
@@ -229,6 +230,8 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
     t.provenance["time"] = now_iso();
     t.provenance["density"] = o.density;
     if (!failed.empty()) t.provenance["failed_cases"] = std::to_string(failed.size());
+    // Sections the mesher changed to weave the fabric: the tables are those of the cell used.
+    if (cell.fit.scale != 1) t.provenance["section_fit"] = cell.fit.to_json().dump();
     // Tables from a run with a failed case are kept under another name: `run` and users looking
     // for tables.h5 must not take them for a finished set.
     const std::string name = failed.empty() ? "tables" : "tables_partial";

@@ -45,6 +45,15 @@ const char* to_string(SectionShape s) {
   return "?";
 }
 
+const char* to_string(SectionFit f) {
+  switch (f) {
+    case SectionFit::none: return "none";
+    case SectionFit::thickness: return "thickness";
+    case SectionFit::flatten: return "flatten";
+  }
+  return "?";
+}
+
 WeaveSpec weave_from_json(const nlohmann::json& doc, const std::string& file) {
   WeaveSpec s;
   s.name = doc.at("name").get<std::string>();
@@ -62,6 +71,10 @@ WeaveSpec weave_from_json(const nlohmann::json& doc, const std::string& file) {
   s.weft = family_from(doc.at("weft"));
   s.fibre_volume_fraction = doc.value("fibre_volume_fraction", 0.6);
   s.gap_mm = doc.value("gap_mm", 0.01);
+  const std::string fit = doc.value("section_fit", std::string("none"));
+  s.section_fit = fit == "thickness" ? SectionFit::thickness
+                  : fit == "flatten" ? SectionFit::flatten
+                                     : SectionFit::none;  // the schema admits only the three
   if (doc.contains("mesh")) {
     const auto& m = doc["mesh"];
     s.mesh.elements_width = m.value("elements_width", 8);

@@ -26,6 +26,14 @@ struct MeshDensity {
   int elements_between_crossovers = 8;   ///< hexahedra along the yarn per crossover interval (even)
 };
 
+/// What the mesher may change when the given sections cannot be woven at their spacings
+/// (crossing yarns collide): none (the cell fails with the nearest feasible values), thickness
+/// (both families' thicknesses scaled down until the cell meshes), flatten (thickness scaled
+/// down and width up by the same factor, so a section keeps its area, the width held at most
+/// at 0.9 of the spacing or at the width given if wider).
+enum class SectionFit { none, thickness, flatten };
+const char* to_string(SectionFit f);
+
 struct WeaveSpec {
   std::string name;
   /// pattern[i][j] = true: warp i passes over weft j. Size n_warp x n_weft.
@@ -34,6 +42,7 @@ struct WeaveSpec {
   double fibre_volume_fraction = 0.6;  ///< inside a yarn
   double gap_mm = 0.01;                ///< clearance between crossing yarns at a crossover [mm]
   MeshDensity mesh;
+  SectionFit section_fit = SectionFit::none;
 
   int n_warp() const { return static_cast<int>(pattern.size()); }
   int n_weft() const { return pattern.empty() ? 0 : static_cast<int>(pattern[0].size()); }

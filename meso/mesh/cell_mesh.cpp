@@ -1,10 +1,13 @@
 #include "meso/mesh/cell_mesh.hpp"
 
+#include "common/errors.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 namespace wovenform::meso {
 namespace {
@@ -378,17 +381,131 @@ CellChecks check_cell_mesh(const HexMesh& mesh, const CellGeometry& g) {
   return c;
 }
 
-CellResult mesh_cell(const WeaveSpec& spec, const std::string& file) {
+bool cell_passes(const CellChecks& c) {
+  return c.min_scaled_jacobian > 0.2 && c.min_gap_mm >= 0 && c.max_volume_error < 0.01 &&
+         c.periodic_complete;
+}
+
+namespace {
+
+CellResult mesh_as_given(const WeaveSpec& spec, const std::string& file) {
   CellResult r;
   r.geometry = build_cell_geometry(spec, file);
   for (;;) {
     r.mesh = build_cell_mesh(r.geometry);
     r.checks = check_cell_mesh(r.mesh, r.geometry);
-    if (r.checks.min_gap_mm >= 0 || r.geometry.dwell_fraction >= 0.45 - 1e-12) return r;
+    if (r.checks.min_gap_mm >= 0 || r.geometry.dwell_fraction >= 0.45 - 1e-12) break;
     CellGeometry longer = build_cell_geometry(spec, file, r.geometry.dwell_fraction + 0.025);
-    if (longer.min_clearance_mm < 0) return r;
+    if (longer.min_clearance_mm < 0) break;
     r.geometry = longer;
   }
+  r.fit.warp_given = r.fit.warp_used = spec.warp;
+  r.fit.weft_given = r.fit.weft_used = spec.weft;
+  return r;
+}
+
+/// The cell of the sections scaled by s, if it can be built and passes the checks.
+bool passes(const WeaveSpec& spec, SectionFit mode, double s, const std::string& file,
+            CellResult* out = nullptr) {
+  try {
+    WeaveSpec scaled = scaled_sections(spec, mode, s);
+    check_weave(scaled, file);
+    CellResult r = mesh_as_given(scaled, file);
+    if (!cell_passes(r.checks)) return false;
+    if (out) *out = std::move(r);
+    return true;
+  } catch (const common::InputError&) {
+    return false;  // yarns that interpenetrate, or a section the weave checks refuse
+  }
+}
+
+std::string num(double x) {
+  std::ostringstream o;
+  o.precision(4);
+  o << x;
+  return o.str();
+}
+
+}  // namespace
+
+WeaveSpec scaled_sections(WeaveSpec spec, SectionFit mode, double s) {
+  for (YarnFamilySpec* f : {&spec.warp, &spec.weft}) {
+    f->thickness_mm *= s;
+    if (mode == SectionFit::flatten)
+      f->width_mm = std::min(f->width_mm / s, std::max(f->width_mm, 0.9 * f->spacing_mm));
+  }
+  return spec;
+}
+
+double feasible_section_scale(const WeaveSpec& spec, SectionFit mode, const std::string& file) {
+  double lo = 0;
+  for (int k = 20; k >= 1 && lo == 0; --k)
+    if (passes(spec, mode, 0.05 * k, file)) lo = 0.05 * k;
+  if (lo == 0 || lo == 1) return lo;
+  double hi = lo + 0.05;  // fails
+  while (hi - lo > 0.002 * lo) {
+    const double mid = 0.5 * (lo + hi);
+    (passes(spec, mode, mid, file) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+std::string feasibility_hint(const WeaveSpec& spec, const std::string& file) {
+  std::string hint;
+  for (SectionFit mode : {SectionFit::thickness, SectionFit::flatten}) {
+    const double s = feasible_section_scale(spec, mode, file);
+    if (!(s > 0)) continue;
+    const WeaveSpec t = scaled_sections(spec, mode, s);
+    hint += std::string(hint.empty() ? "" : "; ") + "\"section_fit\": \"" + to_string(mode) +
+            "\" would use warp " + num(t.warp.width_mm) + " x " + num(t.warp.thickness_mm) +
+            " mm and weft " + num(t.weft.width_mm) + " x " + num(t.weft.thickness_mm) +
+            " mm (width x thickness, thickness x " + num(s) + ")";
+  }
+  return hint.empty() ? hint : "nearest cells that mesh: " + hint;
+}
+
+nlohmann::json SectionFitReport::to_json() const {
+  auto family = [](const YarnFamilySpec& f) {
+    return nlohmann::json{{"width_mm", f.width_mm}, {"thickness_mm", f.thickness_mm}};
+  };
+  return {{"mode", to_string(mode)},
+          {"thickness_scale", scale},
+          {"warp_given", family(warp_given)},
+          {"weft_given", family(weft_given)},
+          {"warp_used", family(warp_used)},
+          {"weft_used", family(weft_used)},
+          {"section_area_ratio_warp",
+           warp_used.width_mm * warp_used.thickness_mm / (warp_given.width_mm * warp_given.thickness_mm)},
+          {"section_area_ratio_weft",
+           weft_used.width_mm * weft_used.thickness_mm / (weft_given.width_mm * weft_given.thickness_mm)}};
+}
+
+CellResult mesh_cell(const WeaveSpec& spec, const std::string& file) {
+  const SectionFit mode = spec.section_fit;
+  if (mode == SectionFit::none) {
+    try {
+      return mesh_as_given(spec, file);
+    } catch (const common::InputError& e) {
+      const std::string hint = feasibility_hint(spec, file);
+      if (hint.empty()) throw;
+      throw common::InputError(std::string(e.what()) + "; " + hint);
+    }
+  }
+  CellResult r;
+  if (passes(spec, mode, 1.0, file, &r)) {
+    r.fit.mode = mode;
+    return r;
+  }
+  const double s = feasible_section_scale(spec, mode, file);
+  if (!(s > 0))
+    throw common::InputError(file, "/section_fit", to_string(mode),
+                             "sections that mesh at some thickness scale >= 0.05 (none did)");
+  passes(spec, mode, s, file, &r);
+  r.fit.mode = mode;
+  r.fit.scale = s;
+  r.fit.warp_given = spec.warp;
+  r.fit.weft_given = spec.weft;
+  return r;
 }
 
 nlohmann::json cell_json(const HexMesh& mesh, const CellGeometry& g, const CellChecks& c) {

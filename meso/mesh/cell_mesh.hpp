@@ -57,15 +57,43 @@ struct CellChecks {
 
 CellChecks check_cell_mesh(const HexMesh& mesh, const CellGeometry& g);
 
+/// The checks a cell must pass to be used: min scaled Jacobian > 0.2, min gap >= 0, volume
+/// error < 1 %, complete periodic pairs.
+bool cell_passes(const CellChecks& c);
+
+/// What spec.section_fit changed: the factor s on the thicknesses (and 1/s on the widths when
+/// flattening, up to 0.9 of the spacing), the sections given and used.
+struct SectionFitReport {
+  SectionFit mode = SectionFit::none;
+  double scale = 1;  ///< 1: the sections as given
+  YarnFamilySpec warp_given, weft_given, warp_used, weft_used;
+  nlohmann::json to_json() const;
+};
+
 /// Geometry, mesh and checks of a weave. Starts from the analytic dwell and lengthens the dwell
-/// (0.025 of the spacing at a time) while the faceted mesh measures a negative gap; the result
-/// may still fail the checks (the caller reports it). InputError on impossible geometry.
+/// (0.025 of the spacing at a time) while the faceted mesh measures a negative gap. With
+/// spec.section_fit none the result may still fail the checks (the caller reports it, with
+/// feasibility_hint); otherwise, when the sections as given fail, they are scaled by the
+/// largest factor that passes (feasible_section_scale). InputError on impossible geometry, with
+/// the nearest feasible values.
 struct CellResult {
   CellGeometry geometry;
   HexMesh mesh;
   CellChecks checks;
+  SectionFitReport fit;
 };
 CellResult mesh_cell(const WeaveSpec& spec, const std::string& file);
+
+/// The spec's sections scaled by s as `mode` does it (thickness x s; flatten: width / s too,
+/// at most 0.9 of the spacing or the width given if wider: a wider yarn crosses its neighbours
+/// over a longer length and needs more crimp).
+WeaveSpec scaled_sections(WeaveSpec spec, SectionFit mode, double s);
+/// The largest s in [0.05, 1] (to 0.2 % of s) at which scaled_sections meshes and passes the
+/// checks, scanning down by 0.05 and then bisecting; 0 if none does.
+double feasible_section_scale(const WeaveSpec& spec, SectionFit mode, const std::string& file);
+/// For a cell that cannot be woven as given: the nearest feasible thicknesses with each mode and
+/// how to ask for them ("" if neither mode finds one).
+std::string feasibility_hint(const WeaveSpec& spec, const std::string& file);
 
 nlohmann::json cell_json(const HexMesh& mesh, const CellGeometry& g, const CellChecks& c);
 

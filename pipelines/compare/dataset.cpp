@@ -17,7 +17,7 @@ namespace {
 const char* const cao2008_citation =
     "J. Cao, R. Akkerman, P. Boisse, J. Chen et al., \"Characterization of mechanical behavior of "
     "woven fabrics: Experimental methods and benchmark results\", Composites Part A 39 (2008) "
-    "1037-1053, doi:10.1016/j.compositesa.2008.02.016. Twintex glass/PP plain weave; curves "
+    "1037-1053, doi:10.1016/j.compositesa.2008.02.016. Twintex glass/PP fabrics; curves "
     "digitized from the PDF's vector plots (data/experiments/cao2008/README.md).";
 
 const char* const note_smoothed =
@@ -31,8 +31,8 @@ const char* const note_hkust =
     "figure and those frame_clip rows are dropped.";
 const char* const note_be_doubt =
     "Doubt (README, consistency_checks.md section 3): Eq. 13 + Eq. 18 applied to the published "
-    "force-displacement curves (Fig. 38) give values 2-5 times lower than the published normalized "
-    "curves (Fig. 39); the cause is not known. Use either as published, do not expect one to "
+    "force-displacement curves (Figs 38, 41, 43) give values 2-5 times lower than the published "
+    "normalized curves (Figs 39, 42, 44); the cause is not known. Use either as published, do not expect one to "
     "follow from the other.";
 
 struct Entry {
@@ -72,6 +72,15 @@ const std::vector<Entry>& registry() {
        "Cao et al. 2008, Fig. 45 (bias-extension curves): plain weave, normalized shear force "
        "(Eq. 18)",
        "bias_extension", Quantity::normalized_shear_force, 0.127, 0.00096,
+       {note_be_doubt, note_smoothed}},
+      {"cao2008/pf_unbalanced_twill_normalized", "cao2008/fig30_pf_unbalanced_twill_normalized_eq10.csv",
+       "Cao et al. 2008, Fig. 30: picture frame, unbalanced 2/2 twill, normalized shear force "
+       "(Eq. 10)",
+       "picture_frame", Quantity::normalized_shear_force, 0.185, 0.0014, {note_smoothed}},
+      {"cao2008/be_unbalanced_twill_normalized", "cao2008/fig44_be_unbalanced_twill_normalized_eq18.csv",
+       "Cao et al. 2008, Fig. 44: bias extension, unbalanced 2/2 twill, normalized shear force "
+       "(Eq. 18)",
+       "bias_extension", Quantity::normalized_shear_force, 0.225, 0.0017,
        {note_be_doubt, note_smoothed}},
       {"cao2008/be_plain_force_displacement", "cao2008/fig38_be_plain_force_displacement.csv",
        "Cao et al. 2008, Fig. 38: bias extension, plain weave, force against crosshead "

@@ -155,3 +155,72 @@ TEST(CellMesh, CommandExitsTwoOnImpossibleGeometryAndWritesCell) {
   for (const char* f : {"cell.msh", "cell.inp", "cell.json", "cell.png"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
 }
+
+namespace {
+wm::WeaveSpec datasheet(const std::string& name, wm::SectionFit fit) {
+  wm::WeaveSpec s = wm::with_density(wm::load_weave(shipped(name)), "coarse");
+  s.section_fit = fit;
+  return s;
+}
+}  // namespace
+
+/// Cao et al.'s balanced twill as its datasheet gives it (yarns half the fabric's 2.0 mm, 1.62 /
+/// 2.32 mm wide at 1.80 / 2.67 mm): crossing yarns collide by about a millimetre. Without a fit
+/// the mesher says which yarns, by how much, and the nearest sections that mesh with each mode.
+TEST(SectionFit, ADatasheetThatCannotBeWovenSaysWhichYarnsAndTheNearestFeasibleSections) {
+  const wm::WeaveSpec given = datasheet("twill22_cao_balanced", wm::SectionFit::none);
+  const wm::CellResult r = wm::mesh_cell(given, "twill22_cao_balanced.json");
+  EXPECT_FALSE(wm::cell_passes(r.checks));
+  EXPECT_LT(r.checks.min_gap_mm, -0.5) << r.checks.min_gap_where;
+  EXPECT_FALSE(r.checks.min_gap_where.empty());
+  const std::string hint = wm::feasibility_hint(given, "twill22_cao_balanced.json");
+  EXPECT_NE(hint.find("\"section_fit\": \"thickness\""), std::string::npos) << hint;
+  EXPECT_NE(hint.find("\"section_fit\": \"flatten\""), std::string::npos) << hint;
+}
+
+/// With "thickness" the largest thickness factor that meshes is found to 0.2 %: the cell passes
+/// every check at it and fails a little above it; the widths are kept, and cell.json's report
+/// gives the sections given and used.
+TEST(SectionFit, ThicknessModeFindsTheLargestFactorThatMeshes) {
+  const wm::WeaveSpec given = datasheet("twill22_cao_balanced", wm::SectionFit::thickness);
+  const wm::CellResult r = wm::mesh_cell(given, "twill22_cao_balanced.json");
+  EXPECT_TRUE(wm::cell_passes(r.checks));
+  const double s = r.fit.scale;
+  EXPECT_GT(s, 0.3);
+  EXPECT_LT(s, 1.0);
+  EXPECT_DOUBLE_EQ(r.fit.warp_used.thickness_mm, s * given.warp.thickness_mm);
+  EXPECT_DOUBLE_EQ(r.fit.weft_used.width_mm, given.weft.width_mm);
+  EXPECT_DOUBLE_EQ(r.fit.warp_given.thickness_mm, given.warp.thickness_mm);
+  // 1 % thicker fails (the factor is the largest to the bisection's 0.2 %).
+  wm::WeaveSpec above = wm::scaled_sections(given, wm::SectionFit::thickness, 1.01 * s);
+  above.section_fit = wm::SectionFit::none;
+  bool fails = true;
+  try {
+    fails = !wm::cell_passes(wm::mesh_cell(above, "above").checks);
+  } catch (const wovenform::common::InputError&) {
+  }
+  EXPECT_TRUE(fails);
+  EXPECT_EQ(r.fit.to_json().at("mode"), "thickness");
+}
+
+/// With "flatten" the section keeps its area where its width can grow (the weft of the
+/// unbalanced twill, 3.58 mm at 6.58 mm), up to 0.9 of the spacing; a weave that meshes as given
+/// is left alone.
+TEST(SectionFit, FlattenKeepsTheAreaWhereTheWidthCanGrowAndLeavesAWovenCellAlone) {
+  const wm::WeaveSpec given = datasheet("twill22_cao_unbalanced", wm::SectionFit::flatten);
+  const wm::CellResult r = wm::mesh_cell(given, "twill22_cao_unbalanced.json");
+  EXPECT_TRUE(wm::cell_passes(r.checks));
+  const double s = r.fit.scale;
+  EXPECT_LT(s, 1.0);
+  EXPECT_DOUBLE_EQ(r.fit.weft_used.thickness_mm, s * given.weft.thickness_mm);
+  const double area_ratio = r.fit.weft_used.width_mm * r.fit.weft_used.thickness_mm /
+                            (given.weft.width_mm * given.weft.thickness_mm);
+  if (r.fit.weft_used.width_mm < 0.9 * given.weft.spacing_mm - 1e-9)
+    EXPECT_NEAR(area_ratio, 1.0, 1e-12);
+  EXPECT_LE(r.fit.weft_used.width_mm, 0.9 * given.weft.spacing_mm + 1e-12);
+  wm::WeaveSpec plain = wm::load_weave(shipped("plain_glass"));
+  plain.section_fit = wm::SectionFit::flatten;
+  const wm::CellResult p = wm::mesh_cell(plain, "plain_glass.json");
+  EXPECT_EQ(p.fit.scale, 1.0);
+  EXPECT_EQ(p.fit.warp_used.width_mm, plain.warp.width_mm);
+}
