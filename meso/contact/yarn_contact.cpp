@@ -96,6 +96,75 @@ void catmull_rom(double x, double b[4], double db[4], double ddb[4]) {
   ddb[3] = 0.125 * (-2 + 6 * t);
 }
 
+/// A point of a master surface with its first and second derivatives in the local coordinates.
+struct SurfacePoint {
+  Eigen::Vector3d x, ta, tb, taa, tbb, tab;
+};
+
+/// The foot point of p on a surface evaluated by at(xi, point): Newton for the stationary point
+/// of |p - x(a, b)|^2, Gauss-Newton where the Newton matrix is not positive definite (far from a
+/// warped face). On a warped face seen from afar it may not settle in a few iterations: an
+/// unsettled xi is no projection (it once gave a node 0.34 mm from a face a "gap" of -0.03 mm, a
+/// penetration out of nothing). The iteration starts from `start` (the pair's last foot point)
+/// and, when it does not settle from there, again from the centre. Then the unit normal
+/// ta x tb, the gap along it, and (if dn_dp) the turning of the normal with p: the foot moves
+/// as dxi = A^-1 T^T dp (A the Newton matrix, T = [ta tb]) and the normal with the foot as
+/// n_a = (I - n n^T)(ta_a x tb + ta x tb_a) / |ta x tb|. True when the foot lies within the
+/// face's [-1, 1]^2 or a little beyond (2 %: a node on the border of a master surface does not
+/// switch in and out of contact between iterations).
+template <class At>
+bool foot_point(const At& at, const Eigen::Vector3d& p, const Eigen::Vector2d& start,
+                Eigen::Vector2d& xi, SurfacePoint& s, double& gap, Eigen::Vector3d& normal,
+                Eigen::Matrix3d* dn_dp) {
+  auto iterate = [&](const Eigen::Vector2d& from) {
+    xi = from;
+    for (int it = 0; it < 20; ++it) {
+      at(xi, s);
+      const Eigen::Vector3d d = p - s.x;
+      const double g00 = s.ta.dot(s.ta), g11 = s.tb.dot(s.tb);
+      double a00 = g00 - s.taa.dot(d), a11 = g11 - s.tbb.dot(d), a01 = s.ta.dot(s.tb) - s.tab.dot(d);
+      const double r0 = s.ta.dot(d), r1 = s.tb.dot(d);
+      double det = a00 * a11 - a01 * a01;
+      const bool newton = a00 > 0 && det > 1e-12 * g00 * g11;
+      if (!newton) a00 = g00, a11 = g11, a01 = s.ta.dot(s.tb), det = a00 * a11 - a01 * a01;
+      const Eigen::Vector2d step((a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det);
+      if (!step.allFinite()) return false;
+      xi += step;
+      if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face
+      // Newton converges quadratically: after a step s the error is of order s^2 (the face's
+      // warp over its size times s^2 at most), so a step below 1e-5 leaves less than the 1e-10
+      // that Gauss-Newton, linear, must reach step by step. From the last foot (warm start) one
+      // step is then usually enough.
+      if (step.norm() < (newton ? 1e-5 : 1e-10)) return true;
+    }
+    return false;
+  };
+  if (!iterate(start) && (start.isZero() || !iterate(Eigen::Vector2d::Zero()))) {
+    xi.setZero();  // no foot point: the next projection of the pair starts from the centre
+    return false;
+  }
+  at(xi, s);
+  normal = s.ta.cross(s.tb);
+  const double nn = normal.norm();
+  if (!(nn > 0)) return false;
+  normal /= nn;
+  const Eigen::Vector3d d = p - s.x;
+  gap = normal.dot(d);
+  if (dn_dp) {
+    Eigen::Matrix2d A;
+    A << s.ta.dot(s.ta) - s.taa.dot(d), s.ta.dot(s.tb) - s.tab.dot(d),
+        s.ta.dot(s.tb) - s.tab.dot(d), s.tb.dot(s.tb) - s.tbb.dot(d);
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - normal * normal.transpose();
+    Eigen::Matrix<double, 3, 2> dn, T;
+    dn.col(0) = P * (s.taa.cross(s.tb) + s.ta.cross(s.tab)) / nn;
+    dn.col(1) = P * (s.tab.cross(s.tb) + s.ta.cross(s.tbb)) / nn;
+    T << s.ta, s.tb;
+    *dn_dp = dn * A.inverse() * T.transpose();
+  }
+  const double tol = 0.02;
+  return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
+}
+
 /// Largest sum of the absolute patch weights (1 + t (1 - t) per direction, at t = 1/2).
 constexpr double kPatchWeightSum = 1.5625;
 
@@ -137,52 +206,14 @@ bool YarnContact::project(const std::array<Eigen::Vector3d, 4>& x, const Eigen::
   const Eigen::Vector3d c1 = 0.25 * (-x[0] + x[1] + x[2] - x[3]);
   const Eigen::Vector3d c2 = 0.25 * (-x[0] - x[1] + x[2] + x[3]);
   const Eigen::Vector3d c3 = 0.25 * (x[0] - x[1] + x[2] - x[3]);
-  Eigen::Vector3d xm, ta, tb;
-  auto surface_at = [&](const Eigen::Vector2d& q) {
-    ta = c1 + q[1] * c3;
-    tb = c2 + q[0] * c3;
-    xm = c0 + q[0] * c1 + q[1] * tb;
+  auto at = [&](const Eigen::Vector2d& q, SurfacePoint& s) {
+    s.ta = c1 + q[1] * c3;
+    s.tb = c2 + q[0] * c3;
+    s.x = c0 + q[0] * c1 + q[1] * s.tb;
+    s.taa.setZero(), s.tbb.setZero(), s.tab = c3;
   };
-  // Newton for the foot point (the stationary point of |p - x(a, b)|^2), Gauss-Newton where
-  // the Newton matrix is not positive definite (far from a warped face). On a warped face seen
-  // from afar it may not settle in a few iterations: an unsettled xi is no projection (it once
-  // gave a node 0.34 mm from a face a "gap" of -0.03 mm, a penetration out of nothing).
-  auto iterate = [&](const Eigen::Vector2d& from) {
-    xi = from;
-    for (int it = 0; it < 20; ++it) {
-      surface_at(xi);
-      const Eigen::Vector3d d = p - xm;
-      const double a00 = ta.dot(ta), a11 = tb.dot(tb), r0 = ta.dot(d), r1 = tb.dot(d);
-      double a01 = ta.dot(tb) - c3.dot(d);
-      double det = a00 * a11 - a01 * a01;
-      const bool newton = det > 1e-12 * a00 * a11;
-      if (!newton) a01 = ta.dot(tb), det = a00 * a11 - a01 * a01;
-      const Eigen::Vector2d step((a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det);
-      if (!step.allFinite()) return false;
-      xi += step;
-      if (xi.cwiseAbs().maxCoeff() > 3) return false;  // the foot is far beyond the face
-      // Newton converges quadratically: after a step s the error is of order s^2 (the face's
-      // warp over its size times s^2 at most), so a step below 1e-5 leaves less than the 1e-10
-      // that Gauss-Newton, linear, must reach step by step. From the last foot (warm start) one
-      // step is then usually enough.
-      if (step.norm() < (newton ? 1e-5 : 1e-10)) return true;
-    }
-    return false;
-  };
-  if (!iterate(start) && (start.isZero() || !iterate(Eigen::Vector2d::Zero()))) {
-    xi.setZero();  // no foot point: the next projection of the pair starts from the centre
-    return false;
-  }
-  surface_at(xi);
-  normal = ta.cross(tb);
-  const double nn = normal.norm();
-  if (!(nn > 0)) return false;
-  normal /= nn;
-  gap = normal.dot(p - xm);
-  // A little beyond the edge still counts, so that a node on the border of a master surface
-  // does not switch in and out of contact between iterations.
-  const double tol = 0.02;
-  return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
+  SurfacePoint s;
+  return foot_point(at, p, start, xi, s, gap, normal, nullptr);
 }
 
 std::array<double, 16> YarnContact::patch_weights(const Eigen::Vector2d& xi) {
@@ -199,70 +230,24 @@ bool YarnContact::project_patch(const std::array<Eigen::Vector3d, 16>& net,
                                 const Eigen::Vector3d& p, double& gap, Eigen::Vector2d& xi,
                                 Eigen::Vector3d& normal, const Eigen::Vector2d& start,
                                 Eigen::Matrix3d* dn_dp) {
-  Eigen::Vector3d xm, ta, tb, taa, tbb, tab;
-  auto surface_at = [&](const Eigen::Vector2d& q) {
+  auto at = [&](const Eigen::Vector2d& q, SurfacePoint& s) {
     double ba[4], da[4], dda[4], bb[4], db[4], ddb[4];
     catmull_rom(q[0], ba, da, dda);
     catmull_rom(q[1], bb, db, ddb);
-    xm.setZero(), ta.setZero(), tb.setZero(), taa.setZero(), tbb.setZero(), tab.setZero();
+    s.x.setZero(), s.ta.setZero(), s.tb.setZero(), s.taa.setZero(), s.tbb.setZero(),
+        s.tab.setZero();
     for (int j = 0; j < 4; ++j) {
       Eigen::Vector3d r = Eigen::Vector3d::Zero(), ra = r, raa = r;  // row j at q[0]
       for (int i = 0; i < 4; ++i) {
         const Eigen::Vector3d& x = net[i + 4 * j];
         r += ba[i] * x, ra += da[i] * x, raa += dda[i] * x;
       }
-      xm += bb[j] * r, ta += bb[j] * ra, tb += db[j] * r;
-      taa += bb[j] * raa, tbb += ddb[j] * r, tab += db[j] * ra;
+      s.x += bb[j] * r, s.ta += bb[j] * ra, s.tb += db[j] * r;
+      s.taa += bb[j] * raa, s.tbb += ddb[j] * r, s.tab += db[j] * ra;
     }
   };
-  // Newton for the stationary point of |p - x(a, b)|^2 as in project(), with the patch's
-  // second derivatives; Gauss-Newton where its matrix is not positive definite.
-  auto iterate = [&](const Eigen::Vector2d& from) {
-    xi = from;
-    for (int it = 0; it < 20; ++it) {
-      surface_at(xi);
-      const Eigen::Vector3d d = p - xm;
-      double a00 = ta.dot(ta) - taa.dot(d), a11 = tb.dot(tb) - tbb.dot(d);
-      double a01 = ta.dot(tb) - tab.dot(d);
-      const double r0 = ta.dot(d), r1 = tb.dot(d);
-      double det = a00 * a11 - a01 * a01;
-      const double g00 = ta.dot(ta), g11 = tb.dot(tb);
-      const bool newton = a00 > 0 && det > 1e-12 * g00 * g11;
-      if (!newton) a00 = g00, a11 = g11, a01 = ta.dot(tb), det = a00 * a11 - a01 * a01;
-      const Eigen::Vector2d step((a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det);
-      if (!step.allFinite()) return false;
-      xi += step;
-      if (xi.cwiseAbs().maxCoeff() > 3) return false;
-      if (step.norm() < (newton ? 1e-5 : 1e-10)) return true;
-    }
-    return false;
-  };
-  if (!iterate(start) && (start.isZero() || !iterate(Eigen::Vector2d::Zero()))) {
-    xi.setZero();
-    return false;
-  }
-  surface_at(xi);
-  normal = ta.cross(tb);
-  const double nn = normal.norm();
-  if (!(nn > 0)) return false;
-  normal /= nn;
-  gap = normal.dot(p - xm);
-  if (dn_dp) {
-    // The foot moves with p as dxi = A^-1 T^T dp (A the Newton matrix, T = [ta tb]), and the
-    // unit normal with the foot as n_a = (I - n n^T)(ta_a x tb + ta x tb_a) / |ta x tb|.
-    const Eigen::Vector3d d = p - xm;
-    Eigen::Matrix2d A;
-    A << ta.dot(ta) - taa.dot(d), ta.dot(tb) - tab.dot(d), ta.dot(tb) - tab.dot(d),
-        tb.dot(tb) - tbb.dot(d);
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - normal * normal.transpose();
-    Eigen::Matrix<double, 3, 2> dn, T;
-    dn.col(0) = P * (taa.cross(tb) + ta.cross(tab)) / nn;
-    dn.col(1) = P * (tab.cross(tb) + ta.cross(tbb)) / nn;
-    T << ta, tb;
-    *dn_dp = dn * A.inverse() * T.transpose();
-  }
-  const double tol = 0.02;
-  return std::abs(xi[0]) <= 1 + tol && std::abs(xi[1]) <= 1 + tol;
+  SurfacePoint s;
+  return foot_point(at, p, start, xi, s, gap, normal, dn_dp);
 }
 
 bool YarnContact::edge_gap(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector3d& p,
