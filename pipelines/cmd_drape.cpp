@@ -1,6 +1,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/stopwatch.hpp"
 #include "pipelines/compare/report.hpp"
 #include "pipelines/commands.hpp"
 #include "pipelines/drape_output.hpp"
@@ -30,7 +31,7 @@ void add_drape_command(CLI::App& app, const GlobalOptions& global) {
     if (!global.quiet) {
       std::cout << "drape: " << s["kind"].get<std::string>() << " on "
                 << s["tool"].get<std::string>() << ", " << s["elements"] << " cells in "
-                << compare::fmt(s["drape_time_s"].get<double>(), 3) << " s; max shear angle "
+                << common::format_duration(s["drape_time_s"].get<double>()) << "; max shear angle "
                 << compare::fmt(s["max_shear_angle_deg"].get<double>(), 3) << " deg, "
                 << compare::fmt(100 * s["locking_exceedance_area_fraction"].get<double>(), 3)
                 << " % of the area beyond the locking angle "

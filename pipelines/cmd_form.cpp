@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/stopwatch.hpp"
 #include "pipelines/compare/report.hpp"
 #include "pipelines/commands.hpp"
 #include "pipelines/form_output.hpp"
@@ -24,8 +25,8 @@ void add_form_command(CLI::App& app, const GlobalOptions& global) {
     const auto s = run_form(opt->scene, opt->out, global.threads, global.quiet);
     if (!global.quiet)
       std::cout << "form: " << s["kind"].get<std::string>() << ", " << s["elements"] << " elements, " << s["steps"]
-                << " steps in " << compare::fmt(s["wall_time_s"].get<double>(), 3)
-                << " s; max shear angle " << compare::fmt(s["max_shear_angle_deg"].get<double>(), 3)
+                << " steps in " << common::format_duration(s["wall_time_s"].get<double>())
+                << "; max shear angle " << compare::fmt(s["max_shear_angle_deg"].get<double>(), 3)
                 << " deg, energy balance error "
                 << compare::fmt(100 * s["energy_balance_rel_error"].get<double>(), 2)
                 << " %; results in " << opt->out << "/\n";

@@ -269,7 +269,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
   if (!o.quiet)
     std::cout << "meso: " << cases.size() << " load cases (" << n_reused << " reused), "
               << failed.size() << " failed, "
-              << compare::fmt(summary["wall_time_s"].get<double>(), 3) << " s -> "
+              << common::format_duration(summary["wall_time_s"].get<double>()) << " -> "
               << out_dir << "\n";
   if (!failed.empty() || !table_error.empty()) {
     std::string msg = "meso: ";

@@ -1106,8 +1106,8 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
                        fit.stop_reason + "), best " + std::to_string(fit.best) + ":";
     for (std::size_t i = 0; i < params.size(); ++i)
       line += " " + params[i].name + " " + fmt(fit.values[i], 6);
-    line += ", error " + fmt(fit.error) + ", " + fmt(summary["wall_time_s"].get<double>(), 4) +
-            " s -> " + out_dir;
+    line += ", error " + fmt(fit.error) + ", " +
+            common::format_duration(summary["wall_time_s"].get<double>()) + " -> " + out_dir;
     std::printf("%s\n", line.c_str());
     if (!fit.scatter_per_scatter.empty()) {
       line = "identify: about evaluation " + std::to_string(fit.jacobian_at) +
