@@ -403,12 +403,13 @@ void YarnContact::build_nets(const HexMesh& mesh) {
       const int n = faces_[g].nodes[pos(g, vertex)];
       return {off[f.nodes[k]][0] - off[n][0], off[f.nodes[k]][1] - off[n][1]};
     };
-    bool regular = true;
+    // Four distinct vertices, each with four faces.
+    bool regular = v[0] != v[1] && v[1] != v[2] && v[2] != v[3] && v[0] != v[2] &&
+                   v[1] != v[3] && v[0] != v[3];
     std::array<const std::vector<int>*, 4> ring{};
     for (int k = 0; k < 4 && regular; ++k) {
       ring[k] = &at_vertex[{f.yarn, v[k]}];
-      regular = ring[k]->size() == 4 && std::adjacent_find(v.begin(), v.end()) == v.end() &&
-                v[0] != v[2] && v[1] != v[3] && v[0] != v[3];
+      regular = ring[k]->size() == 4;
     }
     if (!regular) continue;
     // The other face on edge k (vertices k, k+1).
@@ -478,15 +479,20 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   auto x = [&](int n) -> Eigen::Vector3d { return X_[n] + u.segment<3>(3 * n); };
   const Eigen::Vector3d cx = Lx_ * (Eigen::Vector3d::UnitX() + H.col(0));
   const Eigen::Vector3d cy = Ly_ * (Eigen::Vector3d::UnitY() + H.col(1));
-  face_geometry(u, cx, cy);  // the patches' distance from their quads widens their boxes
+  // The patches' distance from their quads widens their boxes; the first search's stress-free
+  // start projects the slaves.
+  const bool first_search = offset_.empty();
+  if (settings_.smooth_surfaces || (first_search && settings_.stress_free_start))
+    face_geometry(u, cx, cy);
   const double m = settings_.search_margin_mm + settings_.ramp_mm;
   std::vector<Eigen::AlignedBox3d> boxes;
   boxes.reserve(faces_.size());
   for (size_t f = 0; f < faces_.size(); ++f) {
     Eigen::AlignedBox3d b;
     for (int n : faces_[f].nodes) b.extend(x(n));
-    b.min().array() -= m + geo_[f].dev;
-    b.max().array() += m + geo_[f].dev;
+    const double dev = settings_.smooth_surfaces ? geo_[f].dev : 0.0;
+    b.min().array() -= m + dev;
+    b.max().array() += m + dev;
     boxes.push_back(b);
   }
   BoxTree tree;
@@ -533,7 +539,7 @@ bool YarnContact::update(const Eigen::VectorXd& u, const DriverH& H) {
   foot_ = std::move(foot);
   groups_stale_ = row_bound_stale_ = true;
   report_.candidates = static_cast<int>(candidates_.size());
-  if (offset_.empty()) {  // first search: the reference state
+  if (first_search) {  // the reference state
     offset_.assign(slaves_.size(), 0.0);
     if (settings_.stress_free_start) {
       const double g_start = settings_.start_gap_fraction * settings_.ramp_mm;
