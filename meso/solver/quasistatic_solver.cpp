@@ -161,6 +161,26 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   // Energy stored at the start (contact springs at rest): released as motion at the start.
   const double E_start = std::abs(model.internal_energy() + model.form_energy());
   int next_record = 1;
+  // Holds at a record's load (relax_max_records): while `holding` the ramp stands still; `held`
+  // (settled) or `hold_failed` (did not settle) until the record is taken.
+  bool holding = false, held = false, hold_failed = false;
+  int held_steps = 0;
+  long held_total = 0;
+  const int relax_limit =
+      static_cast<int>(std::lround(opt.relax_max_records * opt.steps / opt.records));
+  Eigen::VectorXd R_hold0, R_hold_window;
+  auto driver_reactions_now = [&]() {
+    Eigen::VectorXd R(static_cast<Eigen::Index>(pres.size()));
+    for (size_t k = 0; k < pres.size(); ++k) R[k] = r_full[pres[k]];
+    return R;
+  };
+  auto relative_change = [](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    return (to - from).norm() / std::max(to.norm(), 1e-300);
+  };
+  // Rate response (opt.rate_response): the lag measure of the window before the last cut and
+  // the rate before it (cut_measure < 0: no cut to judge); the drive is not cut below floor_rate
+  // for a mild lag.
+  double cut_measure = -1, rate_before_cut = 1, floor_rate = opt.min_rate;
   Assembly a;
   f.setZero();
   Eigen::VectorXd R_ramp_end;
@@ -176,10 +196,10 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   };
   for (int n = 1; ramp_end < 0 || n <= ramp_end + hold_steps; ++n) {
     const bool in_ramp = ramp_end < 0;
-    if (in_ramp) {
+    if (in_ramp && !holding) {
       tau = std::min(1.0, tau + rate / opt.steps);
       if (tau >= 1.0) ramp_end = n;
-      else if (n >= ramp_budget) {
+      else if (n - held_total >= ramp_budget) {
         std::ostringstream s;
         s << "explicit quasi-static: the ramp needs more than " << ramp_budget << " steps ("
           << opt.max_steps_factor << " x " << opt.steps << "): at load factor "
@@ -235,7 +255,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       if (act[r] >= 0) dWaff += 0.5 * (r_full[r] + a.residual[r]) * daff[act[r]];
     W += dW, Waff += dWaff, Wabs += std::abs(dW) + std::abs(dWaff);
     model.commit(q1, a.residual, false);
-    if (in_ramp && ramp_end < 0 && opt.end_ramp_when && opt.end_ramp_when(model)) ramp_end = n;
+    if (in_ramp && !holding && ramp_end < 0 && opt.end_ramp_when && opt.end_ramp_when(model))
+      ramp_end = n;
     const bool searched = n % opt.search_interval == 0;
     if (searched) {
       const auto t_s = Clock::now();
@@ -283,7 +304,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     w_mid = 0.5 * (w + w_old);
     Wd += c * (m.cwiseProduct(w_mid - wbar)).dot(w_mid);
     // In the hold the load stands still: no trend to keep.
-    if (!in_ramp || ramp_end == n) wbar.setZero();
+    if (!in_ramp || ramp_end == n || holding) wbar.setZero();
     else if (trend_steps >= 1) wbar += (w - wbar) / trend_steps;
     KE = 0.5 * w.dot(m.cwiseProduct(w));
     const double stored = model.internal_energy() + model.form_energy();
@@ -308,7 +329,22 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       throw common::NumericalError(s.str());
     }
     if (n == ramp_end) R_ramp_end = r_full;
-    if (adaptive && in_ramp && n % window == 0) {
+    // A hold at a record's load: settled when the kinetic energy is low and the reactions have
+    // stopped changing over a control window.
+    if (holding) {
+      ++held_steps, ++held_total;
+      if (held_steps % window == 0 || held_steps >= relax_limit) {
+        const Eigen::VectorXd R = driver_reactions_now();
+        const double change = relative_change(R_hold_window, R);
+        R_hold_window = R;
+        const bool calm = !(opt.max_kinetic_share > 0) ||
+                          KE <= 0.15 * opt.max_kinetic_share * std::max(stored, 1e-300);
+        if (change < opt.relax_settled_change && calm) holding = false, held = true;
+        else if (held_steps >= relax_limit) holding = false, hold_failed = true;
+        if (!holding) Wd_window = Wd, put_in_window = Wabs;
+      }
+    }
+    if (adaptive && in_ramp && !holding && n % window == 0) {
       const double dWd = Wd - Wd_window, dput = Wabs - put_in_window;
       const double stored_now = model.internal_energy() + model.form_energy();
       const double d_share = dWd / std::max(dput, 1e-300);
@@ -317,11 +353,29 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       // from the second recorded interval on, as the records' check (the first holds the release
       // of the contact state at rest, which no rate of the drive changes)
       if (next_record > 2 && dput > 0) {
-        const bool lags = (opt.max_damping_share > 0 && d_share > 0.15 * opt.max_damping_share) ||
-                          (opt.max_kinetic_share > 0 && lam > 0.05 &&
-                           k_share > 0.15 * opt.max_kinetic_share);
+        // The lag measure: the window's damping share and kinetic share over 15 % of their limits.
+        double measure = 0;
+        if (opt.max_damping_share > 0)
+          measure = std::max(measure, d_share / (0.15 * opt.max_damping_share));
+        if (opt.max_kinetic_share > 0 && lam > 0.05)
+          measure = std::max(measure, k_share / (0.15 * opt.max_kinetic_share));
+        const bool lags = measure > 1;
         const double old = rate;
-        rate = lags ? std::max(opt.min_rate, 0.25 * rate) : std::min(1.0, 1.25 * rate);
+        if (lags && opt.rate_response && cut_measure > 0 && measure > 0.5 * cut_measure) {
+          // The last cut did not lower the lag: the dissipation does not depend on the rate.
+          rate = rate_before_cut;
+          floor_rate = std::max(floor_rate, rate);
+          ++rep.rate_cuts_undone;
+          cut_measure = -1;
+        } else if (lags && (rate > floor_rate || (opt.max_damping_share > 0 &&
+                                                   d_share > opt.max_damping_share))) {
+          cut_measure = opt.rate_response ? measure : -1;
+          rate_before_cut = rate;
+          rate = std::max(opt.min_rate, 0.25 * rate);
+        } else {
+          cut_measure = -1;
+          if (!lags) rate = std::min(1.0, 1.25 * rate);
+        }
         if (rate != old) trend_steps = opt.trend_fraction * opt.steps / rate;
         rep.min_rate = std::min(rep.min_rate, rate);
       }
@@ -335,29 +389,59 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
     rec.driver_work = W;
     rec.affine_work = Waff;
     rec.damping_work = Wd;
-    if (in_ramp && next_record <= opt.records &&
-        lam >= static_cast<double>(next_record) / opt.records - 1e-12) {
+    // Quasi-static or not: between two records the damping may take a small share of the work
+    // put in; when it takes more, the cell is driven faster than it relaxes or it released
+    // stored energy (a snap), and the reactions may be damping forces, not the material's. Such
+    // a record is taken again after a hold at its load, where the cell settles (or not). (The
+    // first interval holds the release of the contact state at rest.)
+    const double put_in = Wabs;
+    const bool record_due = in_ramp && !holding && next_record <= opt.records &&
+                            lam >= static_cast<double>(next_record) / opt.records - 1e-12;
+    const bool over_limit = record_due && opt.max_damping_share > 0 && next_record > 2 &&
+                            Wd - Wd_record > opt.max_damping_share * (put_in - put_in_record);
+    if (over_limit && !held && !hold_failed && relax_limit > 0) {
+      holding = true;
+      held_steps = 0;
+      R_hold0 = R_hold_window = driver_reactions_now();
+      if (ramp_end == n) ramp_end = -1;  // the ramp ends after the hold
+    } else if (record_due) {
       ++next_record;
-      // Quasi-static or not: between two records the damping may take a small share of the
-      // work put in; when it takes more, the cell is driven faster than it relaxes (a jam) and
-      // the reactions are damping forces, not the material's. (The first interval holds the
-      // release of the contact state at rest.)
-      const double put_in = Wabs;
       rec.damping_share = (Wd - Wd_record) / std::max(put_in - put_in_record, 1e-300);
       rec.kinetic_share = KE / std::max(stored, 1e-300);
-      const bool damped = opt.max_damping_share > 0 && next_record > 3 &&
-                          Wd - Wd_record > opt.max_damping_share * (put_in - put_in_record);
+      const bool damped = over_limit && !held;
+      rec.relaxed = held;
+      if (held || hold_failed) {
+        rec.relax_steps = held_steps;
+        rec.relax_change = relative_change(R_hold0, driver_reactions_now());
+      }
       rec.quasi_static = !damped && !(lam > 0.05 && opt.max_kinetic_share > 0 && rec.kinetic_share > opt.max_kinetic_share);
       if (damped && opt.stop_when_dynamic) {
         std::ostringstream s;
         s << "explicit quasi-static: not quasi-static at step " << n << " (load factor " << lam
           << "): since the last recorded state the damping dissipated " << Wd - Wd_record
           << " mJ of the " << put_in - put_in_record << " mJ put in by the drivers (limit "
-          << opt.max_damping_share << "): the cell is driven faster than it relaxes (more "
-          << "steps), or the path jams";
+          << opt.max_damping_share << ")";
+        if (hold_failed)
+          s << ", and held at this load for " << held_steps << " steps the cell did not settle "
+            << "(driver reactions still changing by more than " << opt.relax_settled_change
+            << " over " << window << " steps, or kinetic energy " << rec.kinetic_share
+            << " of the stored)";
+        s << ": the cell is driven faster than it relaxes (more steps), or the path jams";
         s << fastest();
         throw common::NumericalError(s.str());
       }
+      if (held) {
+        ++rep.relaxed_records;
+        rep.relax_steps += held_steps;
+        // The next interval starts slower; the rate response raises it again after a snap.
+        if (adaptive) {
+          rate = std::max(opt.min_rate, 0.25 * rate);
+          trend_steps = opt.trend_fraction * opt.steps / rate;
+          rep.min_rate = std::min(rep.min_rate, rate);
+          cut_measure = -1;
+        }
+      }
+      held = hold_failed = false;
       Wd_record = Wd, put_in_record = put_in;
       if (lam > 0.05 && stored > 0)
         rep.kinetic_to_internal_max = std::max(rep.kinetic_to_internal_max, KE / stored);

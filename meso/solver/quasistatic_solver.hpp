@@ -67,6 +67,21 @@ struct QuasiStaticOptions {
   std::function<bool(const MesoModel&)> end_ramp_when;
   double min_rate = 1.0 / 32;
   double max_steps_factor = 8;
+  /// Rate-independent dissipation (slip events, snaps of contact or of yarns riding over each
+  /// other) does not fall when the drive slows: a cut of the rate after which the control
+  /// window's lag measure stays above half of what it was is undone, and the drive is then not
+  /// cut below that rate again unless a window's damping passes max_damping_share itself.
+  /// (A lag of the viscous kind falls with the rate: to about a quarter per cut.)
+  bool rate_response = true;
+  /// A record whose damping took more than max_damping_share of the work put in (a snap: the
+  /// cell released stored energy, or it lags) is taken again after a hold at its load: the
+  /// drive stops until the cell has settled (kinetic energy under 15 % of its limit and the
+  /// reactions changing by less than relax_settled_change over a control window), for at most
+  /// relax_max_records records' worth of steps at the full rate. A record settled this way is
+  /// quasi-static (QuasiStaticRecord::relaxed); one that does not settle is not (stop_when_dynamic
+  /// then stops the run). 0: no hold, the record is judged as it comes.
+  double relax_max_records = 2;
+  double relax_settled_change = 2e-3;
 };
 
 /// A recorded state (also the final one after the hold).
@@ -84,6 +99,11 @@ struct QuasiStaticRecord {
   /// the hold), kinetic over stored energy, and whether both are within the options' limits.
   double damping_share = 0, kinetic_share = 0;
   bool quasi_static = true;
+  /// Taken after a hold at its load (relax_max_records): the steps held and the relative change
+  /// of the driver reactions over the hold.
+  bool relaxed = false;
+  int relax_steps = 0;
+  double relax_change = 0;
 };
 
 struct QuasiStaticReport {
@@ -99,6 +119,9 @@ struct QuasiStaticReport {
   /// Element tangents renewed between the periodic refreshes because a section stiffened
   /// (MesoModel::update_stiffened_rows, at each contact search).
   long stiffened_elements = 0;
+  int relaxed_records = 0;       ///< records taken after a hold (relax_max_records)
+  long relax_steps = 0;          ///< steps held for them
+  int rate_cuts_undone = 0;      ///< cuts of the rate undone by the rate-response test
   double wall_s = 0, element_s = 0, contact_search_s = 0, mass_update_s = 0;
 };
 

@@ -10,7 +10,7 @@ namespace wovenform::meso {
 
 // A member added to LoadCaseResult must be added to the record too, or a reused case would
 // silently lose it: this fires when the struct's size changes (g++ 12, x86-64).
-static_assert(sizeof(LoadCaseResult) == 680,
+static_assert(sizeof(LoadCaseResult) == 728,
               "LoadCaseResult changed: add the new member to load_case_record and "
               "load_case_from_record, then update this size");
 
@@ -59,6 +59,7 @@ class Reader {
     if (!j_.is_object())
       throw common::InputError(file_, "/result", j_.dump().substr(0, 40), "an object");
   }
+  bool has(const char* key) const { return j_.contains(key); }
   const json& at(const char* key) const {
     const auto it = j_.find(key);
     if (it == j_.end())
@@ -141,6 +142,10 @@ json load_case_record(const LoadCaseResult& r) {
   j["record_quasi_static"] = json::array();
   for (bool b : r.record_quasi_static) j["record_quasi_static"].push_back(b);
   j["dynamic_records"] = r.dynamic_records;
+  j["record_relaxed"] = json::array();
+  for (bool b : r.record_relaxed) j["record_relaxed"].push_back(b);
+  j["relaxed_records"] = r.relaxed_records;
+  j["rate_cuts_undone"] = r.rate_cuts_undone;
   j["contact_search_s"] = exact_double_text(r.contact_search_s);
   j["max_penetration_mm"] = exact_double_text(r.max_penetration_mm);
   j["internal_energy_mJ"] = exact_double_text(r.internal_energy_mJ);
@@ -194,6 +199,14 @@ LoadCaseResult load_case_from_record(const json& j, const std::string& file) {
   r.record_hourglass_share = in.numbers("record_hourglass_share");
   r.record_quasi_static = in.booleans("record_quasi_static");
   r.dynamic_records = in.integer("dynamic_records");
+  // Added after the first records were kept: a record without them had no holds and no undone
+  // cuts (the solver had neither).
+  if (in.has("record_relaxed"))
+    r.record_relaxed = in.booleans("record_relaxed");
+  else
+    r.record_relaxed.assign(r.record_quasi_static.size(), false);
+  r.relaxed_records = in.has("relaxed_records") ? in.integer("relaxed_records") : 0;
+  r.rate_cuts_undone = in.has("rate_cuts_undone") ? in.integer("rate_cuts_undone") : 0;
   r.contact_search_s = in.number("contact_search_s");
   r.max_penetration_mm = in.number("max_penetration_mm");
   r.internal_energy_mJ = in.number("internal_energy_mJ");

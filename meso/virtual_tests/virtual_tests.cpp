@@ -145,6 +145,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
                               &res.record_damping_share, &res.record_hourglass_share})
                 if (!v->empty()) v->pop_back();
               if (!res.record_quasi_static.empty()) res.record_quasi_static.pop_back();
+              if (!res.record_relaxed.empty()) res.record_relaxed.pop_back();
               --res.increments;
             }
             res.explicit_steps = settle_steps + r.step;
@@ -156,6 +157,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
             res.record_hourglass_share.push_back(
                 model->internal_energy() > 0 ? model->hourglass_energy() / model->internal_energy() : 0.0);
             res.record_quasi_static.push_back(r.quasi_static);
+            res.record_relaxed.push_back(r.relaxed);
             // per step, more accurate than per record
             res.driver_work_mJ = settle_work + r.driver_work + r.affine_work;
             if (progress) {
@@ -171,6 +173,8 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
       res.hold_change = rep.hold_change;
       res.explicit_steps = settle_steps + rep.steps;
       res.drive_min_rate = rep.min_rate;
+      res.relaxed_records = rep.relaxed_records;
+      res.rate_cuts_undone = rep.rate_cuts_undone;
       res.dynamic_records = static_cast<int>(std::count(res.record_quasi_static.begin(), res.record_quasi_static.end(), false));
       res.assembly_s = rep.element_s;
       res.contact_search_s = rep.contact_search_s;
@@ -230,6 +234,8 @@ nlohmann::json LoadCaseResult::to_json() const {
     j["kinetic_to_internal_max"] = kinetic_to_internal_max;
     j["hold_reaction_change"] = hold_change;
     j["dynamic_records"] = dynamic_records;
+    j["relaxed_records"] = relaxed_records;
+    j["rate_cuts_undone"] = rate_cuts_undone;
     // the curves start with the state at rest, the records are the states after it
     nlohmann::json recs = nlohmann::json::array();
     const std::size_t nrec = record_quasi_static.size();
@@ -248,6 +254,7 @@ nlohmann::json LoadCaseResult::to_json() const {
       q["damping_share"] = record_damping_share[i];
       if (i < record_hourglass_share.size()) q["hourglass_over_internal"] = record_hourglass_share[i];
       q["quasi_static"] = static_cast<bool>(record_quasi_static[i]);
+      if (i < record_relaxed.size() && record_relaxed[i]) q["relaxed"] = true;
       recs.push_back(q);
     }
     j["records"] = recs;
@@ -705,6 +712,12 @@ common::MaterialTables assemble_tables(const HexMesh& mesh, const VirtualTestSpe
     notes << "; NOT QUASI-STATIC at " << shear->dynamic_records << " of " << shear->record_quasi_static.size()
           << " shear records (damping > 10 % of the work in, or kinetic > 5 % of stored energy: "
           << "summary.json records[].quasi_static)";
+  int relaxed = 0;
+  for (const LoadCaseResult& lc : cases) relaxed += lc.relaxed_records;
+  if (relaxed > 0)
+    notes << "; " << relaxed << " records taken after a hold at their load, where the cell "
+          << "settled after a snap (damping over 10 % of the work in since the record before: "
+          << "summary.json records[].relaxed)";
   t.provenance["method"] = notes.str();
   // What the forming solver will make of the tension tables (it takes them through their
   // potential by default, and refuses them when that potential is not stable at rest).

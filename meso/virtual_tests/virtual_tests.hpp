@@ -96,7 +96,12 @@ struct LoadCaseResult {
   std::vector<double> record_kinetic_share, record_damping_share;
   std::vector<double> record_hourglass_share;  ///< hourglass over internal energy at the record
   std::vector<bool> record_quasi_static;
+  /// explicit, per recorded state: taken after a hold at its load, where the cell settled from
+  /// a snap or a lag (QuasiStaticRecord::relaxed)
+  std::vector<bool> record_relaxed;
   int dynamic_records = 0;
+  int relaxed_records = 0;          ///< explicit: records taken after a hold
+  int rate_cuts_undone = 0;         ///< explicit: cuts of the drive's rate undone (rate-independent)
   double contact_search_s = 0;
   double max_penetration_mm = 0;
   double internal_energy_mJ = 0, hourglass_energy_mJ = 0, contact_energy_mJ = 0;

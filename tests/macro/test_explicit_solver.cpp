@@ -172,15 +172,17 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
   const double W = 60, H = 180, D = H - W;
   Model model;
   // Inextensible yarns as the ideal kinematics assume: stiff in tension AND compression (a
-  // tension-only yarn buckles in zone A, which then shears by -1.2 deg at 38 deg). Strains stay
-  // below 1e-3. The run is slow against the shear mechanism (wave speed ~ 5 m/s).
+  // tension-only yarn buckles in zone A, which then shears by -1.2 deg at 38 deg). The run is
+  // slow against the shear mechanism (a 4 times slower pull gives the same angles to 0.01 deg).
   model.mesh = mesh_rectangle({W, H, {W / 2, H / 2, 0}, 5, 45, false});
   model.material = glass_like(2000, {0.5, 0.0, 1.0});
   using wovenform::common::Outside;
   using wovenform::common::Table2D;
   model.material.tension_kind = WovenMaterial::TensionKind::table;
-  model.material.tables.t11_N = Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, {-200, -200, 200, 200}, Outside::linear, Outside::linear);
-  model.material.tables.t22_N = Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, {-200, 200, -200, 200}, Outside::linear, Outside::linear);
+  // 2e5 N per yarn and unit strain: at 2e3 N zone C runs 1.2 deg low at 38 deg (docs/limits.md).
+  const double T = 2e4;  // at +-0.1
+  model.material.tables.t11_N = Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, {-T, -T, T, T}, Outside::linear, Outside::linear);
+  model.material.tables.t22_N = Table2D(-0.1, 0.2, 2, -0.1, 0.2, 2, {-T, T, -T, T}, Outside::linear, Outside::linear);
   Clamp bottom{"bottom", nodes_where(model.mesh, [](Vec3 p) { return p.y < 1e-9; })};
   Clamp top{"top", nodes_where(model.mesh, [&](Vec3 p) { return p.y > H - 1e-9; })};
   bottom.axis = top.axis = {0, 1, 0};
@@ -191,6 +193,7 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
   SolverSettings s;
   s.duration_s = 0.5;
   s.output_count = 10;
+  s.mass_scaling_dt_s = 1.8e-6;  // the yarns' own step is 0.53 us
   ExplicitSolver solver(model, s);
   Recorder rec;
   const RunSummary sum = solver.run(rec);
@@ -205,15 +208,15 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
     const double ga = zone_mean(model.mesh, rec.elements[i], 'A', W, H, 2.5);
     std::printf("bias extension d = %6.2f mm: ideal %5.2f deg, zone C %5.2f, B %5.2f (ideal %5.2f), A %5.2f\n", d,
                 ideal * deg, gc * deg, gb * deg, 0.5 * ideal * deg, ga * deg);
-    // Zone C's mean runs 3-5 % below the ideal at every angle (1.2 deg at 38 deg) and zone B
-    // 2-5 % above half of it: with a shear stiffness the net moves shear from C into B (the
-    // three-zone field is the mechanism of a net without one). Not a discretisation error:
-    // halving the elements (5 -> 2.5 mm) gives 36.75 instead of 36.77 deg at 37.93 ideal; the
-    // shape of C(gamma) moves it (linear law 36.98, c3 = 10: 35.72 deg; measured Dec 2026).
-    EXPECT_NEAR(gc / ideal, 1.0, 0.05) << "zone C at d = " << d << " mm";
+    // Zone C's mean runs below the ideal and zone B above half of it, by at most 0.85 and 0.52
+    // deg (at 38 deg; Dec 2026). Not the yarns' extension: at 2e3 N per unit strain the deficit
+    // was 1.16 deg, at 2e5 N 0.85, at 2e6 N 0.72. Not the rate (a 4 times slower pull: the
+    // same), nor the element (all triangles: 0.78 deg); 2.5 mm elements: 0.65 deg. Zone C is
+    // not uniform: its centre shears least (36.2 deg over the elements 12.5 mm inside it).
+    EXPECT_LT(std::abs(gc - ideal) * deg, 1.0) << "zone C at d = " << d << " mm";
     EXPECT_LT(gc, ideal) << "zone C at d = " << d << " mm";
     if (ideal > 5 / deg) {
-      EXPECT_NEAR(gb / (0.5 * ideal), 1.0, 0.15) << "zone B at d = " << d << " mm";
+      EXPECT_LT(std::abs(gb - 0.5 * ideal) * deg, 0.75) << "zone B at d = " << d << " mm";
     }
     EXPECT_LT(std::abs(ga) * deg, 0.5) << "zone A at d = " << d << " mm";
     ++checked;

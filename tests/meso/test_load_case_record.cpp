@@ -38,6 +38,7 @@ LoadCaseResult filled() {
   r.t11_N[2] = 4.9e-324;  // subnormal
   r.couple_Nmm[3] = std::numeric_limits<double>::infinity();
   r.record_quasi_static = {true, false, true, true, false};
+  r.record_relaxed = {false, false, true, false, false};
   r.pretension_T11_N = next();
   r.pretension_T22_N = next();
   r.pretension_strain = next();
@@ -49,6 +50,8 @@ LoadCaseResult filled() {
   r.cutbacks = 2;
   r.explicit_steps = 4000;
   r.dynamic_records = 2;
+  r.relaxed_records = 1;
+  r.rate_cuts_undone = 3;
   r.contact_active = 17;
   r.contact_slipping = 5;
   r.linear_solver = "umfpack";
@@ -79,6 +82,7 @@ TEST(LoadCaseRecord, EveryMemberComesBackBitForBit) {
   EXPECT_TRUE(same_bits(b.record_kinetic_share, r.record_kinetic_share));
   EXPECT_TRUE(same_bits(b.record_damping_share, r.record_damping_share));
   EXPECT_EQ(b.record_quasi_static, r.record_quasi_static);
+  EXPECT_EQ(b.record_relaxed, r.record_relaxed);
   EXPECT_TRUE(std::signbit(b.eps11[1]));
   EXPECT_TRUE(std::isinf(b.couple_Nmm[3]));
   // the scalars: the summary form of both is the same text, and the exact ones are equal
@@ -98,6 +102,8 @@ TEST(LoadCaseRecord, EveryMemberComesBackBitForBit) {
   EXPECT_EQ(b.linear_solver, r.linear_solver);
   EXPECT_EQ(b.cutbacks, r.cutbacks);
   EXPECT_EQ(b.dynamic_records, r.dynamic_records);
+  EXPECT_EQ(b.relaxed_records, r.relaxed_records);
+  EXPECT_EQ(b.rate_cuts_undone, r.rate_cuts_undone);
 }
 
 TEST(LoadCaseRecord, ADamagedRecordNamesItsFileAndPointer) {
