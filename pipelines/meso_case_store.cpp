@@ -14,6 +14,11 @@ namespace {
 using json = nlohmann::json;
 /// Bumped when the record's layout changes, so that older records are computed again.
 constexpr const char* record_format = "wovenform meso load case 1";
+/// Bumped when the virtual tests compute something else from the same inputs (the physics or
+/// the drive changed), so that cases kept by an earlier build are computed again.
+/// 2: records taken after a hold through snaps, the drive's rate response, and the axial
+/// modulus of a section the mesher changed kept at the given section's E1 A.
+constexpr const char* meso_model_revision = "2";
 
 /// The parts of `a` and `b` that differ, two levels deep ("weave/virtual_tests/max_strain").
 std::string differing_parts(const json& a, const json& b, const std::string& at = "",
@@ -71,6 +76,7 @@ json load_case_inputs(const json& weave, const std::string& density, const std::
   in["density"] = density;
   in["version"] = WOVENFORM_VERSION;
   in["record_format"] = record_format;
+  in["meso_model"] = meso_model_revision;
   return in;
 }
 

@@ -474,10 +474,10 @@ nlohmann::json SectionFitReport::to_json() const {
           {"weft_given", family(weft_given)},
           {"warp_used", family(warp_used)},
           {"weft_used", family(weft_used)},
-          {"section_area_ratio_warp",
-           warp_used.width_mm * warp_used.thickness_mm / (warp_given.width_mm * warp_given.thickness_mm)},
-          {"section_area_ratio_weft",
-           weft_used.width_mm * weft_used.thickness_mm / (weft_given.width_mm * weft_given.thickness_mm)}};
+          {"section_area_ratio_warp", area_ratio_warp()},
+          {"section_area_ratio_weft", area_ratio_weft()},
+          {"axial_modulus_factor_warp", 1 / area_ratio_warp()},
+          {"axial_modulus_factor_weft", 1 / area_ratio_weft()}};
 }
 
 CellResult mesh_cell(const WeaveSpec& spec, const std::string& file) {
@@ -505,6 +505,8 @@ CellResult mesh_cell(const WeaveSpec& spec, const std::string& file) {
   r.fit.scale = s;
   r.fit.warp_given = spec.warp;
   r.fit.weft_given = spec.weft;
+  const double ratio[2] = {1 / r.fit.area_ratio_warp(), 1 / r.fit.area_ratio_weft()};
+  for (YarnInfo& y : r.mesh.yarns) y.fibre_area_ratio = ratio[y.family == YarnFamily::warp ? 0 : 1];
   return r;
 }
 

@@ -67,6 +67,14 @@ struct SectionFitReport {
   SectionFit mode = SectionFit::none;
   double scale = 1;  ///< 1: the sections as given
   YarnFamilySpec warp_given, weft_given, warp_used, weft_used;
+  /// Section area used over given (the same section shape: width x thickness).
+  double area_ratio_warp() const {
+    return warp_used.width_mm * warp_used.thickness_mm / (warp_given.width_mm * warp_given.thickness_mm);
+  }
+  double area_ratio_weft() const {
+    return weft_used.width_mm * weft_used.thickness_mm / (weft_given.width_mm * weft_given.thickness_mm);
+  }
+  /// Also the factors on the yarns' axial modulus (YarnInfo::fibre_area_ratio).
   nlohmann::json to_json() const;
 };
 

@@ -15,6 +15,10 @@ enum class YarnFamily { warp, weft };
 struct YarnInfo {
   std::string name;   ///< physical group name, e.g. "warp_0"
   YarnFamily family;  ///< warp yarns run along x, weft yarns along y
+  /// Area of the section given over the section meshed (section_fit: 1 when the sections mesh
+  /// as given). The meshed section holds the fibres of the given one, so the yarn law's axial
+  /// modulus is taken times this ratio: each yarn keeps its axial stiffness E1 A.
+  double fibre_area_ratio = 1;
 };
 
 /// A quadrilateral face on a yarn surface (outward normal by right-hand rule of the node order).

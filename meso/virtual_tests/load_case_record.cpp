@@ -59,7 +59,6 @@ class Reader {
     if (!j_.is_object())
       throw common::InputError(file_, "/result", j_.dump().substr(0, 40), "an object");
   }
-  bool has(const char* key) const { return j_.contains(key); }
   const json& at(const char* key) const {
     const auto it = j_.find(key);
     if (it == j_.end())
@@ -199,14 +198,9 @@ LoadCaseResult load_case_from_record(const json& j, const std::string& file) {
   r.record_hourglass_share = in.numbers("record_hourglass_share");
   r.record_quasi_static = in.booleans("record_quasi_static");
   r.dynamic_records = in.integer("dynamic_records");
-  // Added after the first records were kept: a record without them had no holds and no undone
-  // cuts (the solver had neither).
-  if (in.has("record_relaxed"))
-    r.record_relaxed = in.booleans("record_relaxed");
-  else
-    r.record_relaxed.assign(r.record_quasi_static.size(), false);
-  r.relaxed_records = in.has("relaxed_records") ? in.integer("relaxed_records") : 0;
-  r.rate_cuts_undone = in.has("rate_cuts_undone") ? in.integer("rate_cuts_undone") : 0;
+  r.record_relaxed = in.booleans("record_relaxed");
+  r.relaxed_records = in.integer("relaxed_records");
+  r.rate_cuts_undone = in.integer("rate_cuts_undone");
   r.contact_search_s = in.number("contact_search_s");
   r.max_penetration_mm = in.number("max_penetration_mm");
   r.internal_energy_mJ = in.number("internal_energy_mJ");

@@ -60,7 +60,7 @@ LoadCaseResult run_case(const HexMesh& mesh, const VirtualTestSpec& spec, const 
   std::shared_ptr<YarnContact> contact;
   try {
     model = std::make_unique<MesoModel>(
-        mesh, std::vector<YarnParams>{spec.material}, spec.hex, true,
+        mesh, yarn_materials(mesh, spec.material), spec.hex, true,
         [](const DofMap& d) { return macro_prescribed(d, pinned_node(d)); });
     contact = std::make_shared<YarnContact>(mesh, spec.contact);
     model->add_form(contact);
@@ -361,6 +361,15 @@ VirtualTestSpec virtual_tests_from_json(const nlohmann::json& w, const std::stri
   s.grid_points = v.at("grid_points");
   s.shear_points = v.at("shear_points");
   return s;
+}
+
+std::vector<YarnParams> yarn_materials(const HexMesh& mesh, const YarnParams& p) {
+  const bool changed = std::any_of(mesh.yarns.begin(), mesh.yarns.end(),
+                                   [](const YarnInfo& y) { return y.fibre_area_ratio != 1; });
+  if (!changed) return {p};
+  std::vector<YarnParams> out(mesh.yarns.size(), p);
+  for (std::size_t y = 0; y < out.size(); ++y) out[y].E1 *= mesh.yarns[y].fibre_area_ratio;
+  return out;
 }
 
 double explicit_steps_factor(int file_n, int meshed_n) {

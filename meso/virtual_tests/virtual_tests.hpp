@@ -60,6 +60,11 @@ struct VirtualTestSpec {
 /// (defaults filled); gap_mm scales the contact ramp. InputError naming `file` and the pointer.
 VirtualTestSpec virtual_tests_from_json(const nlohmann::json& weave, const std::string& file);
 
+/// The law of each yarn of the cell: p, its axial modulus E1 times the yarn's fibre_area_ratio
+/// (a section the mesher changed holds the fibres of the section given); {p} for all yarns when
+/// no section was changed.
+std::vector<YarnParams> yarn_materials(const HexMesh& mesh, const YarnParams& p);
+
 /// The explicit ramps' steps in the weave file are for its own mesh. A finer cell relaxes more
 /// slowly (its lowest frequency over its highest falls as the elements along a yarn rise): its
 /// ramps get steps in proportion to the elements between crossovers; a coarser cell keeps the

@@ -13,6 +13,7 @@
 #include "meso/geometry/yarn_geometry.hpp"
 #include "meso/mesh/cell_io.hpp"
 #include "meso/mesh/cell_mesh.hpp"
+#include "meso/virtual_tests/virtual_tests.hpp"
 
 namespace wm = wovenform::meso;
 
@@ -223,4 +224,29 @@ TEST(SectionFit, FlattenKeepsTheAreaWhereTheWidthCanGrowAndLeavesAWovenCellAlone
   const wm::CellResult p = wm::mesh_cell(plain, "plain_glass.json");
   EXPECT_EQ(p.fit.scale, 1.0);
   EXPECT_EQ(p.fit.warp_used.width_mm, plain.warp.width_mm);
+}
+
+/// A section the mesher changed holds the fibres of the section given: each yarn's axial modulus
+/// is taken times given over meshed area (warp and weft apart), so E1 A is that of the section
+/// given; a cell meshed as given keeps one law for all yarns.
+TEST(SectionFit, TheYarnsKeepTheAxialStiffnessOfTheSectionsGiven) {
+  const wm::WeaveSpec given = datasheet("twill22_cao_unbalanced", wm::SectionFit::flatten);
+  const wm::CellResult r = wm::mesh_cell(given, "twill22_cao_unbalanced.json");
+  wm::YarnParams p;
+  p.E1 = 3.5e4;
+  const std::vector<wm::YarnParams> laws = wm::yarn_materials(r.mesh, p);
+  ASSERT_EQ(laws.size(), r.mesh.yarns.size());
+  for (std::size_t y = 0; y < laws.size(); ++y) {
+    const bool warp = r.mesh.yarns[y].family == wm::YarnFamily::warp;
+    const wm::YarnFamilySpec& g = warp ? given.warp : given.weft;
+    const wm::YarnFamilySpec& u = warp ? r.fit.warp_used : r.fit.weft_used;
+    EXPECT_NEAR(laws[y].E1 * u.width_mm * u.thickness_mm, p.E1 * g.width_mm * g.thickness_mm,
+                1e-9 * p.E1) << r.mesh.yarns[y].name;
+    EXPECT_EQ(laws[y].G12, p.G12);  // the transverse law as given
+    if (warp) {
+      EXPECT_GT(laws[y].E1, 1.5 * p.E1);  // the warp kept half its area
+    }
+  }
+  const wm::CellResult plain = wm::mesh_cell(wm::load_weave(shipped("plain_glass")), "plain_glass.json");
+  EXPECT_EQ(wm::yarn_materials(plain.mesh, p).size(), 1u);
 }
