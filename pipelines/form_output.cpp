@@ -7,10 +7,14 @@
 #include <iostream>
 #include <numbers>
 
+#include <unistd.h>
+
 #include "common/atomic_file.hpp"
+#include "common/config.hpp"
 #include "common/csv.hpp"
 #include "common/directory_lock.hpp"
 #include "common/errors.hpp"
+#include "common/stopwatch.hpp"
 #include "macro/post/wrinkle.hpp"
 #include "pipelines/field_picture.hpp"
 
@@ -103,7 +107,13 @@ void FormWriter::on_output(const macro::OutputState& s) {
                      {"wrinkle_indicator_deg", wrinkle_}});
   }
   if (!quiet_) {
-    std::fprintf(stderr, "\rform: %5.1f %%  t = %.4g s  step %ld", 100.0 * s.time_s / scene_.solver.duration_s, s.time_s, s.step);
+    // One line per output step, rewritten in place on a terminal; the time left from the pace so
+    // far (the step shrinks as the blank deforms, so it is an estimate).
+    const double f = s.time_s / scene_.solver.duration_s, elapsed = common::seconds_since(started_);
+    const std::string left = f > 0 ? ", about " + common::format_duration(elapsed * (1 - f) / f) + " left" : "";
+    std::fprintf(stderr, "%sform: %5.1f %%  t = %.4g s  step %ld  %s elapsed%s%s", isatty(2) ? "\r" : "",
+                 100.0 * f, s.time_s, s.step, common::format_duration(elapsed).c_str(), left.c_str(),
+                 isatty(2) ? "" : "\n");
     std::fflush(stderr);
   }
 }
@@ -131,7 +141,7 @@ json FormWriter::summary_base() const {
 }
 
 json FormWriter::finish(const macro::RunSummary& run) {
-  if (!quiet_) std::fprintf(stderr, "\n");
+  if (!quiet_ && isatty(2)) std::fprintf(stderr, "\n");  // ends the line rewritten in place
   const auto& mesh = solver_.model().mesh;
   // elements.csv: final state
   {
@@ -215,7 +225,7 @@ json FormWriter::finish(const macro::RunSummary& run) {
 }
 
 void FormWriter::fail(const std::string& diagnosis) {
-  if (!quiet_) std::fprintf(stderr, "\n");
+  if (!quiet_ && isatty(2)) std::fprintf(stderr, "\n");
   write_history();
   if (xdmf_ && xdmf_->steps() > 0) xdmf_->finish();
   json s = summary_base();
@@ -250,6 +260,28 @@ json run_form(const std::string& scene_path, const std::string& out_dir, int thr
     writer.fail(e.what());
     throw;
   }
+}
+
+nlohmann::json scene_with_tables(const std::string& scene_path, const std::string& tables) {
+  nlohmann::json sc = common::parse_json_file(scene_path);
+  nlohmann::json& mat = sc["material"];
+  if (!mat.is_object()) mat = nlohmann::json::object();
+  for (const char* law : {"tension", "shear", "warp_spacing_mm", "weft_spacing_mm"}) mat.erase(law);
+  mat["tables"] = fs::absolute(tables).string();
+  // Tool surfaces read from files are named relative to the scene file.
+  const fs::path dir = fs::absolute(scene_path).parent_path();
+  auto absolute_files = [&dir](auto& self, nlohmann::json& j) -> void {
+    if (j.is_object()) {
+      if (j.value("kind", std::string()) == "mesh" && j.contains("file") && j["file"].is_string() &&
+          !fs::path(j["file"].get<std::string>()).is_absolute())
+        j["file"] = (dir / j["file"].get<std::string>()).lexically_normal().string();
+      for (auto& [key, v] : j.items()) self(self, v);
+    } else if (j.is_array()) {
+      for (auto& v : j) self(self, v);
+    }
+  };
+  absolute_files(absolute_files, sc);
+  return sc;
 }
 
 }  // namespace wovenform::pipelines

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/stopwatch.hpp"
 #include "common/xdmf_writer.hpp"
 #include "macro/scenes/scene.hpp"
 
@@ -40,6 +41,7 @@ class FormWriter : public macro::SolverObserver {
   std::vector<macro::WovenPointState> elem_;
   std::vector<double> wrinkle_;
   double time_s_ = 0;
+  common::Clock::time_point started_ = common::Clock::now();  ///< for the progress line
   std::vector<double> tool_d_, tool_f_;
   double max_tool_force_ = 0;
   // picture-frame post-processing: normalized shear force against angle
@@ -50,6 +52,11 @@ class FormWriter : public macro::SolverObserver {
 /// elements), InputError naming the scene file: with macro::load_scene, all `form` does with
 /// its input before the first step.
 macro::ExplicitSolver form_solver(const macro::Scene& scene);
+
+/// The scene at scene_path with `tables` in place of its material's tables or inline laws (its
+/// other material keys stay: areal density, thickness, tension_interpolation) and its tool files
+/// made absolute, so that it can be written into another directory (`run`, `form --tables`).
+nlohmann::json scene_with_tables(const std::string& scene_path, const std::string& tables);
 
 /// The `form` command's work, for `run` and tests: returns the summary. Throws like the solver.
 nlohmann::json run_form(const std::string& scene_path, const std::string& out_dir, int threads, bool quiet);

@@ -120,16 +120,7 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
 
   // 2. forming scene with the computed tables.
   t = Clock::now();
-  nlohmann::json sc = common::parse_json_file(scene);
-  // the scene's material with the computed tables in place of its own (or of its inline laws);
-  // its other keys (areal density, thickness, tension_interpolation) stay
-  nlohmann::json& mat = sc["material"];
-  if (!mat.is_object()) mat = nlohmann::json::object();
-  mat.erase("tension");
-  mat.erase("shear");
-  mat.erase("warp_spacing_mm");
-  mat.erase("weft_spacing_mm");
-  mat["tables"] = tables;
+  const nlohmann::json sc = scene_with_tables(scene, tables);
   const std::string scene_out = (fs::path(out_dir) / "scene.json").string();
   common::write_text_atomic(scene_out, sc.dump(2) + "\n");
   const nlohmann::json form = run_form(scene_out, out_dir + "/form", threads, true);

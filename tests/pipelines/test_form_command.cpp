@@ -9,6 +9,7 @@
 
 #include "common/config.hpp"
 #include "common/csv.hpp"
+#include "pipelines/form_output.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -117,4 +118,38 @@ TEST(FormCommand, UnstableStepExitsThreeWithDiagnosisAndKeepsTheLastGoodState) {
   EXPECT_TRUE(fs::exists(base_dir() + "/unstable/history.csv"));
   EXPECT_TRUE(fs::exists(base_dir() + "/unstable/result.xdmf"));
   EXPECT_FALSE(fs::exists(base_dir() + "/unstable/elements.csv"));
+}
+
+// `form SCENE --tables T` runs the scene with T in place of its inline laws, writes the scene it
+// ran beside its results, and keeps a tool surface read from a file (named relative to the
+// scene) readable from there.
+TEST(FormCommand, TablesOptionReplacesTheScenesMaterialAndKeepsItsToolFiles) {
+  const std::string dir = base_dir() + "/tables_option";
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/scenes");
+  std::ofstream(dir + "/scenes/frame.json") << small_frame;
+  const std::string tables = std::string(WOVENFORM_SOURCE_DIR) + "/data/tables/meso_twill22_glass";
+  const std::string cmd = std::string(WOVENFORM_BINARY) + " --quiet form " + dir +
+                          "/scenes/frame.json --tables " + tables + " -o " + dir + "/out 2>" +
+                          dir + "/err";
+  ASSERT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 0) << cmd;
+  const nlohmann::json ran = wovenform::common::parse_json_file(dir + "/out/scene.json");
+  EXPECT_EQ(ran["material"]["tables"], fs::absolute(tables).string());
+  EXPECT_FALSE(ran["material"].contains("tension"));
+  EXPECT_FALSE(ran["material"].contains("shear"));
+  const nlohmann::json summary = wovenform::common::parse_json_file(dir + "/out/summary.json");
+  EXPECT_EQ(summary["status"], "ok");
+
+  // a tool surface from a file: absolute in the scene written elsewhere
+  nlohmann::json with_file = ran;
+  with_file["tools"] = nlohmann::json::array(
+      {{{"name", "plate"}, {"shape", {{"kind", "mesh"}, {"file", "../tools/plate.stl"}}}}});
+  std::ofstream(dir + "/scenes/with_file.json") << with_file.dump();
+  const nlohmann::json moved = wovenform::pipelines::scene_with_tables(dir + "/scenes/with_file.json", tables);
+  EXPECT_EQ(moved["tools"][0]["shape"]["file"], (fs::absolute(dir) / "tools/plate.stl").string());
+
+  const std::string missing = std::string(WOVENFORM_BINARY) + " --quiet form " + dir +
+                              "/scenes/frame.json --tables " + dir + "/no_such_tables -o " + dir +
+                              "/out2 2>" + dir + "/err2";
+  EXPECT_EQ(WEXITSTATUS(std::system(missing.c_str())), 2);
 }
