@@ -177,10 +177,11 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
   auto relative_change = [](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
     return (to - from).norm() / std::max(to.norm(), 1e-300);
   };
-  // Rate response (opt.rate_response): the lag measure of the window before the last cut and
-  // the rate before it (cut_measure < 0: no cut to judge); the drive is not cut below floor_rate
-  // for a mild lag.
-  double cut_measure = -1, rate_before_cut = 1, floor_rate = opt.min_rate;
+  // Rate response (opt.rate_response): the damping's lag measure of the window before the last
+  // cut and the rate before it, judged on the window after the cut; the drive is not cut below
+  // floor_rate for a mild lag.
+  double cut_measure = 0, rate_before_cut = 1, floor_rate = opt.min_rate;
+  int cut_age = -1;  // control windows since the last cut (-1: none to judge)
   Assembly a;
   f.setZero();
   Eigen::VectorXd R_ramp_end;
@@ -354,26 +355,30 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       // of the contact state at rest, which no rate of the drive changes)
       if (next_record > 2 && dput > 0) {
         // The lag measure: the window's damping share and kinetic share over 15 % of their limits.
-        double measure = 0;
-        if (opt.max_damping_share > 0)
-          measure = std::max(measure, d_share / (0.15 * opt.max_damping_share));
-        if (opt.max_kinetic_share > 0 && lam > 0.05)
-          measure = std::max(measure, k_share / (0.15 * opt.max_kinetic_share));
-        const bool lags = measure > 1;
+        const double d_measure =
+            opt.max_damping_share > 0 ? d_share / (0.15 * opt.max_damping_share) : 0.0;
+        const double k_measure = opt.max_kinetic_share > 0 && lam > 0.05
+                                     ? k_share / (0.15 * opt.max_kinetic_share)
+                                     : 0.0;
+        const bool lags = std::max(d_measure, k_measure) > 1;
         const double old = rate;
-        if (lags && opt.rate_response && cut_measure > 0 && measure > 0.5 * cut_measure) {
-          // The last cut did not lower the lag: the dissipation does not depend on the rate.
+        if (cut_age >= 0) ++cut_age;
+        if (lags && opt.rate_response && cut_age == 1 && k_measure <= 1 &&
+                   d_measure > 0.5 * cut_measure) {
+          // The cut did not lower the damping's share: dissipation that does not depend on the
+          // rate (a kinetic lag, which falls with the rate, is never judged so).
           rate = rate_before_cut;
           floor_rate = std::max(floor_rate, rate);
           ++rep.rate_cuts_undone;
-          cut_measure = -1;
+          cut_age = -1;
         } else if (lags && (rate > floor_rate || (opt.max_damping_share > 0 &&
                                                    d_share > opt.max_damping_share))) {
-          cut_measure = opt.rate_response ? measure : -1;
+          cut_measure = d_measure;
+          cut_age = 0;
           rate_before_cut = rate;
           rate = std::max(opt.min_rate, 0.25 * rate);
         } else {
-          cut_measure = -1;
+          cut_age = -1;
           if (!lags) rate = std::min(1.0, 1.25 * rate);
         }
         if (rate != old) trend_steps = opt.trend_fraction * opt.steps / rate;
@@ -438,7 +443,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
           rate = std::max(opt.min_rate, 0.25 * rate);
           trend_steps = opt.trend_fraction * opt.steps / rate;
           rep.min_rate = std::min(rep.min_rate, rate);
-          cut_measure = -1;
+          cut_age = -1;
         }
       }
       held = hold_failed = false;

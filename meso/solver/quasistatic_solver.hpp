@@ -68,10 +68,10 @@ struct QuasiStaticOptions {
   double min_rate = 1.0 / 32;
   double max_steps_factor = 8;
   /// Rate-independent dissipation (slip events, snaps of contact or of yarns riding over each
-  /// other) does not fall when the drive slows: a cut of the rate after which the control
-  /// window's lag measure stays above half of what it was is undone, and the drive is then not
-  /// cut below that rate again unless a window's damping passes max_damping_share itself.
-  /// (A lag of the viscous kind falls with the rate: to about a quarter per cut.)
+  /// other) does not fall when the drive slows: a cut of the rate after which the damping's
+  /// share of the work over the next control window stays above half of what it was is undone, and the drive is then not
+  /// cut below that rate again unless a window's damping passes max_damping_share itself. (A
+  /// viscous lag falls with the rate, to about a quarter per cut; a kinetic lag is never undone.)
   bool rate_response = true;
   /// A record whose damping took more than max_damping_share of the work put in (a snap: the
   /// cell released stored energy, or it lags) is taken again after a hold at its load: the

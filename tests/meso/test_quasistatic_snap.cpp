@@ -170,11 +170,12 @@ TEST(QuasiStaticSnap, TheSnapsRecordIsTakenAfterTheCellSettles) {
 
 // Stick-slip: the adaptive drive must not slow down for dissipation that slowing does not
 // lower. With the rate response it undoes its cuts and keeps the ramp near its steps; without
-// it, it ends at the slowest rate.
+// it, it goes down to a slower rate.
 TEST(QuasiStaticSnap, StickSlipDoesNotSlowTheAdaptiveDrive) {
   QuasiStaticOptions opt = options();
   opt.adaptive_rate = true;
   opt.stop_when_dynamic = false;
+  opt.max_kinetic_share = 0;  // the damping's lag alone (a kinetic lag is never undone)
   const SnapRun with = run<Washboard>(opt);
   opt.rate_response = false;
   const SnapRun without = run<Washboard>(opt);
