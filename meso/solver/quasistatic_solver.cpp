@@ -329,7 +329,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
         << " mm), damping c = " << c;
       throw common::NumericalError(s.str());
     }
-    if (n == ramp_end) R_ramp_end = r_full;
+    if (n == ramp_end) R_ramp_end = driver_reactions_now();
     // A hold at a record's load: settled when the kinetic energy is low and the reactions have
     // stopped changing over a control window.
     if (holding) {
@@ -456,11 +456,7 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       rec.hold = true;
       rec.kinetic_share = KE / std::max(stored, 1e-300);
       rec.quasi_static = !(opt.max_kinetic_share > 0 && rec.kinetic_share > opt.max_kinetic_share);
-      Eigen::VectorXd d = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(pres.size()));
-      Eigen::VectorXd e = d;
-      for (size_t k = 0; k < pres.size(); ++k)
-        d[k] = r_full[pres[k]] - R_ramp_end[pres[k]], e[k] = r_full[pres[k]];
-      rep.hold_change = d.norm() / std::max(e.norm(), 1e-300);
+      rep.hold_change = relative_change(R_ramp_end, driver_reactions_now());
       if (on_record) on_record(rec);
     }
   }
