@@ -438,7 +438,8 @@ QuasiStaticReport solve_quasistatic(MesoModel& model, const PrescribedPath& path
       if (held) {
         ++rep.relaxed_records;
         rep.relax_steps += held_steps;
-        // The next interval starts slower; the rate response raises it again after a snap.
+        // The next interval starts slower; the drive speeds up again (x 1.25 per control
+        // window) where the cell keeps up.
         if (adaptive) {
           rate = std::max(opt.min_rate, 0.25 * rate);
           trend_steps = opt.trend_fraction * opt.steps / rate;
