@@ -137,10 +137,31 @@ std::string XdmfWriter::attribute_xml(const std::string& group, const std::strin
          "\n      </Attribute>\n";
 }
 
+void XdmfWriter::add_rigid_surface(const std::string& name, const std::vector<double>& xyz0,
+                                   const std::vector<int>& triangles) {
+  if (n_steps_ > 0) throw std::logic_error("xdmf: a rigid surface after the first step");
+  const std::string h = h5_name(name);
+  if (h == "mesh") throw std::invalid_argument("xdmf: \"mesh\" names the mesh, not a surface");
+  for (const auto& s : surfaces_)
+    if (s.name == h) throw std::invalid_argument("xdmf: surface \"" + name + "\" added twice");
+  const std::size_t n = xyz0.size() / 3;
+  if (xyz0.size() % 3 || n == 0 || triangles.empty() || triangles.size() % 3)
+    throw std::invalid_argument("xdmf: surface \"" + name + "\" needs nodes (3 values each) and "
+                                "triangles (3 nodes each)");
+  for (int k : triangles)
+    if (k < 0 || static_cast<std::size_t>(k) >= n)
+      throw std::invalid_argument("xdmf: surface \"" + name + "\" has node " +
+                                  std::to_string(k) + ", expected 0.." + std::to_string(n - 1));
+  if (surfaces_.empty()) h5_->create_group("/surfaces");
+  h5_->write("/surfaces/" + h, triangles, {triangles.size() / 3, 3});
+  surfaces_.push_back({h, xyz0, n, triangles.size() / 3});
+}
+
 void XdmfWriter::add_step(
     double time_s, const std::vector<double>& xyz,
     const std::vector<std::pair<std::string, std::vector<double>>>& node_scalars,
-    const std::vector<std::pair<std::string, std::vector<double>>>& cell_scalars) {
+    const std::vector<std::pair<std::string, std::vector<double>>>& cell_scalars,
+    const std::vector<double>& surface_offsets) {
   if (finished_) throw std::logic_error("xdmf: add_step after finish");
   if (!std::isfinite(time_s) || (n_steps_ > 0 && time_s < last_time_))
     throw std::invalid_argument("xdmf: step time " + to_string_g(time_s) +
@@ -162,6 +183,10 @@ void XdmfWriter::add_step(
   };
   check_fields(node_scalars, n_nodes_);
   check_fields(cell_scalars, n_cells_);
+  if (surface_offsets.size() != 3 * surfaces_.size())
+    throw std::invalid_argument("xdmf: " + std::to_string(surface_offsets.size()) +
+                                " surface offsets, expected 3 per surface (" +
+                                std::to_string(3 * surfaces_.size()) + ")");
   char group[32];
   std::snprintf(group, sizeof group, "/step_%06zu", n_steps_);
   const std::string g = group;
@@ -169,9 +194,11 @@ void XdmfWriter::add_step(
   h5_->create_group(g + "/node");
   h5_->create_group(g + "/cell");
   h5_->write(g + "/xyz", xyz, {n_nodes_, 3});
+  const std::string time_xml = "      <Time Value=\"" + time_text(time_s) + "\"/>\n";
   std::string xml =
-      "    <Grid Name=\"" + g.substr(1) + "\" GridType=\"Uniform\">\n      <Time Value=\"" +
-      time_text(time_s) + "\"/>\n" + topology_xml_ +
+      "    <Grid Name=\"" + (surfaces_.empty() ? g.substr(1) : std::string("mesh")) +
+      "\" GridType=\"Uniform\">\n" + (surfaces_.empty() ? time_xml : std::string()) +
+      topology_xml_ +
       "      <Geometry GeometryType=\"XYZ\">\n        " +
       data_item(std::to_string(n_nodes_) + " 3", "Float", 8, basename_ + ".h5", g + "/xyz") +
       "\n      </Geometry>\n";
@@ -180,6 +207,30 @@ void XdmfWriter::add_step(
   for (const auto& [name, v] : cell_scalars)
     xml += attribute_xml(g + "/cell", name, v, n_cells_, "Cell");
   xml += "    </Grid>\n";
+  if (!surfaces_.empty()) {
+    std::string collection = "    <Grid Name=\"" + g.substr(1) +
+                             "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n" +
+                             time_xml + xml;
+    h5_->create_group(g + "/surfaces");
+    for (std::size_t k = 0; k < surfaces_.size(); ++k) {
+      const Surface& s = surfaces_[k];
+      std::vector<double> p = s.xyz0;
+      for (std::size_t i = 0; i < s.n_nodes; ++i)
+        for (int c = 0; c < 3; ++c) p[3 * i + c] += surface_offsets[3 * k + c];
+      const std::string ds = g + "/surfaces/" + s.name;
+      h5_->write(ds, p, {s.n_nodes, 3});
+      collection +=
+          "    <Grid Name=\"" + xml_escape(s.name) + "\" GridType=\"Uniform\">\n" +
+          "      <Topology TopologyType=\"Triangle\" NumberOfElements=\"" +
+          std::to_string(s.n_tris) + "\" NodesPerElement=\"3\">\n        " +
+          data_item(std::to_string(s.n_tris) + " 3", "Int", 4, basename_ + ".h5",
+                    "/surfaces/" + s.name) +
+          "\n      </Topology>\n      <Geometry GeometryType=\"XYZ\">\n        " +
+          data_item(std::to_string(s.n_nodes) + " 3", "Float", 8, basename_ + ".h5", ds) +
+          "\n      </Geometry>\n    </Grid>\n";
+    }
+    xml = collection + "    </Grid>\n";
+  }
   grids_xml_ += xml;
   last_time_ = time_s;
   ++n_steps_;

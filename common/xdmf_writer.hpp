@@ -28,11 +28,20 @@ class XdmfWriter {
   XdmfWriter& operator=(const XdmfWriter&) = delete;
   ~XdmfWriter();
 
+  /// A rigid surface shown beside the mesh (a tool): its triangles (0-based, counter-clockwise
+  /// seen from outside) and nodes (n x 3, row-major, mm) at zero translation. Each step then
+  /// places it by a translation, and the step becomes a spatial collection: the mesh (grid
+  /// "mesh") and one grid per surface, by name. Before the first step only; names unique.
+  void add_rigid_surface(const std::string& name, const std::vector<double>& xyz0,
+                         const std::vector<int>& triangles);
+
   /// One output step: positions (n_nodes x 3, row-major, mm), named node fields and cell fields
-  /// (scalar: size n; vector: size 3n, row-major, components = 3). Times must not decrease.
+  /// (scalar: size n; vector: size 3n, row-major, components = 3), and the translation of each
+  /// rigid surface (3 per surface, in the order added). Times must not decrease.
   void add_step(double time_s, const std::vector<double>& xyz,
                 const std::vector<std::pair<std::string, std::vector<double>>>& node_scalars,
-                const std::vector<std::pair<std::string, std::vector<double>>>& cell_scalars);
+                const std::vector<std::pair<std::string, std::vector<double>>>& cell_scalars,
+                const std::vector<double>& surface_offsets = {});
 
   /// Writes basename.xdmf (temporal collection) next to basename.h5; both only appear complete
   /// (atomic rename at finish). Call once.
@@ -50,6 +59,12 @@ class XdmfWriter {
   std::size_t n_nodes_, n_cells_;
   std::unique_ptr<H5File> h5_;
   std::string topology_xml_;
+  struct Surface {
+    std::string name;
+    std::vector<double> xyz0;
+    std::size_t n_nodes, n_tris;
+  };
+  std::vector<Surface> surfaces_;
   std::string grids_xml_;
   std::size_t n_steps_ = 0;
   double last_time_ = 0;

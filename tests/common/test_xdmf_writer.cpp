@@ -125,3 +125,38 @@ TEST(XdmfWriter, RejectsBadInputAndLeavesNothingWithoutFinish) {
   EXPECT_FALSE(fs::exists(t.dir / "r.h5"));
   EXPECT_FALSE(fs::exists(t.dir / "r.xdmf"));
 }
+
+TEST(XdmfWriter, RigidSurfacesTranslatedAtEachStepBesideTheMesh) {
+  TempDir t;
+  XdmfWriter w(t.dir.string(), "result", mixed_cells, 5);
+  const std::vector<double> tri_nodes{0, 0, 0, 1, 0, 0, 0, 1, 0};
+  w.add_rigid_surface("punch", tri_nodes, {0, 1, 2});
+  EXPECT_THROW(w.add_rigid_surface("punch", tri_nodes, {0, 1, 2}), std::invalid_argument);
+  EXPECT_THROW(w.add_rigid_surface("mesh", tri_nodes, {0, 1, 2}), std::invalid_argument);
+  EXPECT_THROW(w.add_rigid_surface("die", tri_nodes, {0, 1, 3}), std::invalid_argument);
+  EXPECT_THROW(w.add_rigid_surface("die", tri_nodes, {0, 1}), std::invalid_argument);
+  EXPECT_THROW(w.add_step(0.0, positions(0.0), {}, {}), std::invalid_argument);  // no offset
+  w.add_step(0.0, positions(0.0), {}, {{"shear_angle_deg", {0, 0}}}, {0, 0, 0});
+  w.add_step(0.5, positions(0.0), {}, {{"shear_angle_deg", {1, 2}}}, {0, 0, -2.5});
+  EXPECT_THROW(w.add_rigid_surface("late", tri_nodes, {0, 1, 2}), std::logic_error);
+  w.finish();
+
+  H5File f(w.h5_path(), H5File::Mode::read);
+  std::vector<std::size_t> dims;
+  EXPECT_EQ(f.read_ints("/surfaces/punch", &dims), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(dims, (std::vector<std::size_t>{1, 3}));
+  EXPECT_EQ(f.read_doubles("/step_000000/surfaces/punch"), tri_nodes);
+  EXPECT_EQ(f.read_doubles("/step_000001/surfaces/punch"),
+            (std::vector<double>{0, 0, -2.5, 1, 0, -2.5, 0, 1, -2.5}));
+
+  const std::string xml = slurp(w.xdmf_path());
+  EXPECT_TRUE(tags_balanced(xml)) << xml;
+  EXPECT_EQ(count(xml, "CollectionType=\"Spatial\""), 2u);  // one per step
+  EXPECT_EQ(count(xml, "<Time "), 2u);                      // on the step, not on its parts
+  EXPECT_EQ(count(xml, "<Grid Name=\"mesh\""), 2u);
+  EXPECT_EQ(count(xml, "<Grid Name=\"punch\""), 2u);
+  EXPECT_EQ(count(xml, "TopologyType=\"Triangle\" NumberOfElements=\"1\""), 2u);
+  EXPECT_NE(xml.find("result.h5:/step_000001/surfaces/punch"), std::string::npos);
+  // the step's fields stay on the mesh
+  EXPECT_NE(xml.find("result.h5:/step_000001/cell/shear_angle_deg"), std::string::npos);
+}
