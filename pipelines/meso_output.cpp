@@ -150,7 +150,8 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
     store.keep(r);
     if (o.quiet) return;
     std::lock_guard<std::mutex> guard(io);
-    std::printf("  %-14s finished in %.1f s, kept in %s\n", r.name.c_str(), r.wall_s,
+    std::printf("  %-14s finished in %.1f s (run %s), kept in %s\n", r.name.c_str(), r.wall_s,
+                common::format_duration(common::seconds_since(t0)).c_str(),
                 store.path(r.name).c_str());
     std::fflush(stdout);
   };
@@ -161,9 +162,16 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
       std::printf("  %-14s increment %3d  load %.3f  %2d iterations  %6.1f s%s\n", name.c_str(),
                   r.increment, r.load_factor, r.iterations, r.wall_s,
                   r.converged ? "" : "  (not converged: cut back)");
-    else  // explicit: a recorded state of the ramp
-      std::printf("  %-14s state %3d  load %.3f  %6.1f s\n", name.c_str(), r.increment,
-                  r.load_factor, r.wall_s);
+    else  // explicit: a recorded state of the ramp, and the case's time left at its mean rate
+          // so far (the adaptive drive slows where the cell lags: a lower bound then)
+      std::printf("  %-14s state %3d  load %.3f  %6.1f s  (%s)\n", name.c_str(), r.increment,
+                  r.load_factor, r.wall_s,
+                  r.load_factor >= 1 ? "at the end load"
+                  : r.load_factor > 0
+                      ? ("~" + common::format_duration(r.wall_s * (1 - r.load_factor) /
+                                                       r.load_factor) +
+                         " left at this rate").c_str()
+                      : "starting");
     std::fflush(stdout);
   };
   const auto cases = wm::run_virtual_tests(cell.mesh, spec, o.threads, progress, reuse);

@@ -123,7 +123,7 @@ nlohmann::json run_pipeline(const std::string& pipeline_path, const std::string&
   const nlohmann::json sc = scene_with_tables(scene, tables);
   const std::string scene_out = (fs::path(out_dir) / "scene.json").string();
   common::write_text_atomic(scene_out, sc.dump(2) + "\n");
-  const nlohmann::json form = run_form(scene_out, out_dir + "/form", threads, true);
+  const nlohmann::json form = run_form(scene_out, out_dir + "/form", threads, quiet);
   stage("form", "status " + form.value("status", std::string("?")) + " -> " + out_dir + "/form",
         seconds_since(t));
   summary["form"] = form;

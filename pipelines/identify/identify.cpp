@@ -932,8 +932,14 @@ json run_identify(const std::string& weave_path, const std::string& out_dir,
     } else {
       line += " (failed: " + e.diagnosis + ")";
     }
-    char wall[32];
-    std::snprintf(wall, sizeof wall, "  %.1f s", e.wall_s);
+    // Elapsed, and at most what the evaluation budget leaves at the mean time per evaluation
+    // (the optimizer usually stops well before the budget).
+    const double elapsed = common::seconds_since(t0);
+    const int left = std::max(fo.max_evals - static_cast<int>(evals.size()), 0);
+    char wall[128];
+    std::snprintf(wall, sizeof wall, "  %.1f s (run %s, at most ~%s left)", e.wall_s,
+                  common::format_duration(elapsed).c_str(),
+                  common::format_duration(elapsed / evals.size() * left).c_str());
     std::printf("%s%s\n", line.c_str(), wall);
     std::fflush(stdout);
   };
