@@ -23,6 +23,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(SuiteSparse REQUIRED)
 find_package(Gmsh REQUIRED)
+find_package(Cairo 1.16 REQUIRED)
 # MPI (Open MPI from Debian) spreads the meso load cases over the ranks of `mpirun -n N`
 # (common/mpi_ranks.hpp); a process not started by mpirun never touches it.
 option(WOVENFORM_MPI "Spread the meso load cases over MPI ranks (Open MPI)" ON)

@@ -1,5 +1,6 @@
 #include "common/png_image.hpp"
 
+#include <cairo.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -10,7 +11,6 @@
 #include <stdexcept>
 
 #include "common/atomic_file.hpp"
-#include "common/bitmap_font.hpp"
 
 namespace wovenform::common {
 
@@ -79,41 +79,94 @@ void Image::line(double x0, double y0, double x1, double y1, Rgb c) {
   }
 }
 
-void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {
-  scale = std::max(1, scale);
-  int cx = x, cy = y;
-  for (char32_t ch : decode_utf8(s)) {
-    if (ch == U'\n') {
-      cx = x;
-      cy += line_advance * scale;
-      continue;
-    }
-    for (int row = 0; row < glyph_height; ++row)
-      for (int col = 0; col < glyph_width; ++col)
-        if (glyph_pixel(ch, col, row))
-          for (int dy = 0; dy < scale; ++dy)
-            for (int dx = 0; dx < scale; ++dx) set(cx + col * scale + dx, cy + row * scale + dy, c);
-    cx += glyph_advance * scale;
+// Text through cairo and fontconfig: DejaVu Sans (Debian fonts-dejavu-core), antialiased, any
+// Unicode character the font has (gamma, epsilon, degree). Each text is drawn as coverage into
+// an A8 surface of its size and blended into the raster in the text's colour.
+namespace {
+constexpr const char* kFont = "DejaVu Sans";
+double font_px(int scale) { return 7.0 * std::max(1, scale); }  // em: cap height ~5.1 px per scale
+int line_px(int scale) { return static_cast<int>(std::ceil(1.3 * font_px(scale))); }
+
+std::vector<std::string> lines_of(const std::string& s) {
+  std::vector<std::string> out(1);
+  for (char ch : s) {
+    if (ch == '\n')
+      out.emplace_back();
+    else
+      out.back() += ch;
   }
+  return out;
+}
+
+/// A cairo context on `surface` with the font set at `scale`.
+cairo_t* text_context(cairo_surface_t* surface, int scale) {
+  cairo_t* cr = cairo_create(surface);
+  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, font_px(scale));
+  return cr;
+}
+
+/// Widest line's advance [px].
+double widest(cairo_t* cr, const std::string& s) {
+  double w = 0;
+  for (const auto& line : lines_of(s)) {
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, line.c_str(), &e);
+    w = std::max(w, e.x_advance);
+  }
+  return w;
+}
+}  // namespace
+
+void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {
+  const int w = text_width(s, scale), h = text_height(s, scale);
+  if (w <= 0 || h <= 0) return;
+  cairo_surface_t* mask = cairo_image_surface_create(CAIRO_FORMAT_A8, w, h);
+  cairo_t* cr = text_context(mask, scale);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  const auto lines = lines_of(s);
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    cairo_move_to(cr, 0, fe.ascent + static_cast<double>(k) * line_px(scale));
+    cairo_show_text(cr, lines[k].c_str());
+  }
+  cairo_destroy(cr);
+  cairo_surface_flush(mask);
+  const unsigned char* a = cairo_image_surface_get_data(mask);
+  const int stride = cairo_image_surface_get_stride(mask);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const int cov = a[j * stride + i];
+      if (cov == 0 || x + i < 0 || y + j < 0 || x + i >= w_ || y + j >= h_) continue;
+      Rgb& p = px_[static_cast<std::size_t>(y + j) * static_cast<std::size_t>(w_) +
+                   static_cast<std::size_t>(x + i)];
+      auto mix = [&](unsigned char bg, unsigned char fg) {
+        return static_cast<unsigned char>((bg * (255 - cov) + fg * cov + 127) / 255);
+      };
+      p = {mix(p.r, c.r), mix(p.g, c.g), mix(p.b, c.b)};
+    }
+  cairo_surface_destroy(mask);
 }
 
 int text_width(const std::string& s, int scale) {
-  scale = std::max(1, scale);
-  int longest = 0, cur = 0;
-  for (char32_t ch : decode_utf8(s)) {
-    if (ch == U'\n') {
-      cur = 0;
-      continue;
-    }
-    longest = std::max(longest, ++cur);
-  }
-  return longest == 0 ? 0 : (longest * glyph_advance - (glyph_advance - glyph_width)) * scale;
+  if (s.empty()) return 0;
+  cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_A8, 1, 1);
+  cairo_t* cr = text_context(probe, scale);
+  const double w = widest(cr, s);
+  cairo_destroy(cr);
+  cairo_surface_destroy(probe);
+  return static_cast<int>(std::ceil(w));
 }
 
 int text_height(const std::string& s, int scale) {
-  scale = std::max(1, scale);
-  const auto lines = 1 + std::count(s.begin(), s.end(), '\n');
-  return static_cast<int>((lines - 1) * line_advance + glyph_height) * scale;
+  cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_A8, 1, 1);
+  cairo_t* cr = text_context(probe, scale);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  cairo_destroy(cr);
+  cairo_surface_destroy(probe);
+  const auto lines = static_cast<int>(lines_of(s).size());
+  return (lines - 1) * line_px(scale) + static_cast<int>(std::ceil(fe.ascent + fe.descent));
 }
 
 namespace {
@@ -210,11 +263,15 @@ void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax,
     vmax += pad;
   }
   const Rgb black{0, 0, 0};
-  int s = 2;
-  if (text_width(title, s) > w || h < 120) s = 1;
-  img.text(x, y, title, black, s);
-  const int half = (glyph_height * s) / 2 + 1;  // room for the end labels
-  const int top = y + text_height(title, s) + 3 * s + half, bottom = y + h - 1 - half;
+  // Labels at 14 px; a title too wide for the box goes onto two lines before its unit, "(...)".
+  const int s = h < 120 ? 1 : 2;
+  std::string shown = title;
+  if (text_width(shown, s) > w)
+    if (const auto cut = shown.rfind(" ("); cut != std::string::npos) shown[cut] = '\n';
+  img.text(x, y, shown, black, text_width(shown, s) > w ? 1 : s);
+  const int label_h = text_height("0", s);
+  const int half = label_h / 2 + 1;  // room for the end labels
+  const int top = y + text_height(shown, s) + 3 * s + half, bottom = y + h - 1 - half;
   const int bar_w = std::max(8, std::min(w / 4, 12 * s));
   if (bottom - top < 4) return;
   for (int j = top; j <= bottom; ++j) {
@@ -225,7 +282,7 @@ void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax,
   img.line(x, bottom, x + bar_w - 1, bottom, black);
   img.line(x, top, x, bottom, black);
   img.line(x + bar_w - 1, top, x + bar_w - 1, bottom, black);
-  const int ticks = std::clamp((bottom - top) / (glyph_height * s * 2), 1, 8);
+  const int ticks = std::clamp((bottom - top) / (label_h * 2), 1, 8);
   const double step = nice_step(vmax - vmin, ticks);
   const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
   for (double v = std::ceil(vmin / step - 1e-9) * step; v <= vmax + 1e-9 * step; v += step) {
@@ -234,7 +291,7 @@ void colorbar(Image& img, int x, int y, int w, int h, double vmin, double vmax,
     img.line(x + bar_w, j, x + bar_w + 3 * s, j, black);
     char label[32];
     std::snprintf(label, sizeof label, "%.*f", decimals, std::abs(v) < 1e-12 * step ? 0.0 : v);
-    img.text(x + bar_w + 5 * s, j - (7 * s) / 2, label, black, s);
+    img.text(x + bar_w + 5 * s, j - label_h / 2, label, black, s);
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// Pictures the program writes itself: an RGB raster with a z-buffer, Gouraud triangles, lines,
-/// bitmap text, colour maps and colour bars, written as PNG (zlib-compressed, atomic write).
+/// antialiased text (cairo, DejaVu Sans), colour maps and colour bars, written as PNG
+/// (zlib-compressed, atomic write). The raster is ours because cairo has no depth test.
 /// Pixel coordinates: x to the right, y down, pixel (i, j) covers [i, i+1) x [j, j+1) and is
 /// sampled at its centre.
 #include <string>
@@ -23,8 +24,8 @@ class Image {
   void triangle(const double x[3], const double y[3], const double depth[3], const Rgb c[3]);
   /// One-pixel line from (x0, y0) to (x1, y1), drawn over everything (no depth test).
   void line(double x0, double y0, double x1, double y1, Rgb c);
-  /// Text with the built-in bitmap font (bitmap_font.hpp), top-left corner at (x, y); "\n" starts
-  /// a new line; scale = integer pixel size multiplier.
+  /// UTF-8 text, antialiased, top-left corner of its box at (x, y); "\n" starts a new line;
+  /// scale: size in steps of 7 px of font size (scale 2: 14 px). No depth test.
   void text(int x, int y, const std::string& s, Rgb c, int scale = 2);
   /// Valid PNG (IHDR/IDAT/IEND, CRC), 8-bit RGB; atomic write. std::runtime_error on failure.
   void write_png(const std::string& path) const;

@@ -200,7 +200,7 @@ void write_panels_png(const std::string& path, const std::string& title,
   img.text(10, H - 28,
            "flat reference lattice of the net (x right, y up). grey: no form element within the "
            "match distance",
-           {0, 0, 0}, 1);
+           {0, 0, 0}, 2);
   img.write_png(path);
 }
 }  // namespace

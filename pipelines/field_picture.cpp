@@ -68,7 +68,7 @@ void write_field_png(const std::string& path, const std::vector<Vec3>& x,
   for (std::size_t e = 0; e < quads.size(); ++e) draw(quads[e].data(), 4, value[e]);
   for (std::size_t e = 0; e < tris.size(); ++e) draw(tris[e].data(), 3, value[quads.size() + e]);
   img.text(left, 20, spec.title, {0, 0, 0}, 2);
-  common::colorbar(img, spec.width - 150, top + 20, 28, plot_h - 60, vmin, vmax, spec.bar_title);
+  common::colorbar(img, spec.width - 150, top + 20, 140, plot_h - 60, vmin, vmax, spec.bar_title);
   img.write_png(path);
 }
 

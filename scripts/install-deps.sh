@@ -10,7 +10,7 @@ core=(build-essential cmake pkg-config
       libeigen3-dev libsuitesparse-dev libopenblas-dev
       libgmsh-dev gmsh libhdf5-dev nlohmann-json3-dev
       libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev calculix-ccx libnlopt-cxx-dev
-      libopenmpi-dev openmpi-bin)
+      libopenmpi-dev openmpi-bin libcairo2-dev fonts-dejavu-core)
 optional=(hdf5-tools)
 
 want=("${core[@]}")

@@ -1,13 +1,13 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "common/bitmap_font.hpp"
 #include "common/png_image.hpp"
 
 using namespace wovenform::common;
@@ -177,46 +177,73 @@ TEST(PngImage, SmallerDepthWins) {
   EXPECT_EQ(c.get(30, 0), blue);
 }
 
-TEST(PngImage, LineAndText) {
+TEST(PngImage, Lines) {
   Image img(30, 30);
   img.line(2, 3, 12, 3, red);
   for (int i = 2; i <= 12; ++i) EXPECT_EQ(img.get(i, 3), red);
   EXPECT_EQ(img.get(13, 3), white);
   img.line(20.5, 0.5, 20.5, 29.5, blue);
   EXPECT_EQ(count_colour(img, blue), 30);
-
-  Image t(40, 20);
-  t.text(1, 1, "1", red, 1);
-  // The glyph "1": stem in column 2, foot row 6 columns 1..3.
-  for (int row = 0; row < 7; ++row) EXPECT_EQ(t.get(1 + 2, 1 + row), red);
-  EXPECT_EQ(t.get(1 + 1, 1 + 6), red);
-  EXPECT_EQ(t.get(1 + 4, 1 + 3), white);
-  Image t2(40, 20);
-  t2.text(0, 0, "1", red, 2);
-  EXPECT_EQ(count_colour(t2, red), 4 * count_colour(t, red));
-  EXPECT_EQ(text_width("12", 1), 11);
-  EXPECT_EQ(text_width("12\n345", 2), 2 * 17);
-  EXPECT_EQ(text_height("a\nb", 1), 11 + 9);
 }
 
-TEST(PngImage, FontHasTheRequiredCharactersAndDecodesUtf8) {
-  const std::string required =
-      "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz .,-+_():/%=";
-  for (char ch : required) EXPECT_TRUE(has_glyph(static_cast<char32_t>(ch))) << ch;
-  EXPECT_EQ(decode_utf8("a\u00B0b"), (std::vector<char32_t>{U'a', U'\u00B0', U'b'}));
-  EXPECT_TRUE(has_glyph(U'\u00B0'));
-  EXPECT_EQ(decode_utf8("\xff"), (std::vector<char32_t>{U'\uFFFD'}));
-  // Every glyph is distinct from every other (no copy-paste slips).
-  std::vector<std::vector<bool>> seen;
-  for (char ch : required) {
-    if (ch == ' ') continue;
-    std::vector<bool> bits;
-    for (int r = 0; r < glyph_height; ++r)
-      for (int c = 0; c < glyph_width; ++c)
-        bits.push_back(glyph_pixel(static_cast<char32_t>(ch), c, r));
-    for (const auto& other : seen)
-      EXPECT_NE(bits, other) << "glyph " << ch << " duplicates another";
-    seen.push_back(bits);
+namespace {
+/// The box of the pixels text changed: {x0, y0, x1, y1} (inclusive), or x0 = -1 when none.
+std::array<int, 4> inked_box(const Image& img) {
+  std::array<int, 4> b{-1, -1, -1, -1};
+  for (int j = 0; j < img.height(); ++j)
+    for (int i = 0; i < img.width(); ++i)
+      if (img.get(i, j) != Rgb{255, 255, 255}) {
+        if (b[0] < 0) b = {i, j, i, j};
+        b = {std::min(b[0], i), std::min(b[1], j), std::max(b[2], i), std::max(b[3], j)};
+      }
+  return b;
+}
+}  // namespace
+
+TEST(PngImage, TextIsAntialiasedInsideItsMeasuredBox) {
+  Image t(200, 60);
+  const std::string s = "shear angle 12.5\u00B0";
+  t.text(10, 5, s, red, 2);
+  const auto b = inked_box(t);
+  ASSERT_GE(b[0], 0) << "no text drawn (is fonts-dejavu-core installed?)";
+  EXPECT_GE(b[0], 10);
+  EXPECT_GE(b[1], 5);
+  EXPECT_LT(b[2], 10 + text_width(s, 2));
+  EXPECT_LT(b[3], 5 + text_height(s, 2));
+  EXPECT_GT(b[2] - b[0], text_width(s, 2) / 2);  // the whole string, not one glyph
+  // antialiased: pixels between the background and the text colour, all of its hue
+  int full = 0, partial = 0;
+  for (int j = 0; j < t.height(); ++j)
+    for (int i = 0; i < t.width(); ++i) {
+      const Rgb p = t.get(i, j);
+      if (p == white) continue;
+      EXPECT_EQ(p.r, 255);
+      EXPECT_EQ(p.g, p.b);
+      (p == red ? full : partial)++;
+    }
+  EXPECT_GT(full, 20);
+  EXPECT_GT(partial, 20);
+  // a larger scale, a larger box; lines stack; clipping at the image's edge is silent
+  EXPECT_GT(text_width(s, 3), text_width(s, 2));
+  EXPECT_GT(text_height("a\nb", 2), text_height("a", 2));
+  EXPECT_EQ(text_width("12\n345", 2), text_width("345", 2));
+  EXPECT_EQ(text_width("", 2), 0);
+  t.text(190, 50, s, blue, 2);
+}
+
+TEST(PngImage, TextHasTheSymbolsOfTheLabels) {
+  // gamma, epsilon, degree, micro: each draws something distinct from a missing-glyph box
+  const std::vector<std::string> symbols{"\u03B3", "\u03B5", "\u00B0", "\u00B5"};
+  std::vector<std::vector<Rgb>> seen;
+  for (const auto& g : symbols) {
+    Image t(40, 40);
+    t.text(5, 5, g, red, 3);
+    ASSERT_GE(inked_box(t)[0], 0) << g;
+    std::vector<Rgb> px;
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i) px.push_back(t.get(i, j));
+    for (const auto& other : seen) EXPECT_NE(px, other) << g;
+    seen.push_back(px);
   }
 }
 
@@ -247,7 +274,7 @@ TEST(PngImage, ColorbarStaysInItsBox) {
     }
   EXPECT_GT(inked, 1000);
   // Top of the bar is the high end of the map, bottom the low end.
-  auto coloured = [](Rgb c) { return c != Rgb{255, 255, 255} && c != Rgb{0, 0, 0}; };
+  auto coloured = [](Rgb c) { return !(c.r == c.g && c.g == c.b); };  // not the (grey) text
   int top = -1, bottom = -1;
   for (int j = 30; j < 270 && top < 0; ++j)
     if (coloured(img.get(25, j))) top = j;
