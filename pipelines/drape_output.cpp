@@ -18,6 +18,7 @@
 #include "common/table1d.hpp"
 #include "common/xdmf_writer.hpp"
 #include "pipelines/field_picture.hpp"
+#include "pipelines/xdmf_tools.hpp"
 
 namespace wovenform::pipelines {
 
@@ -381,13 +382,20 @@ json run_drape(const std::string& scene_path, const std::string& out_dir,
     std::vector<std::vector<int>> cells;
     for (const auto& q : net.quads) cells.push_back({q[0], q[1], q[2], q[3]});
     common::XdmfWriter x(out_dir, "result", cells, net.x.size());
+    // the mould at the end of its stroke, where the net lies on it
+    std::vector<macro::Tool> mould;
+    for (const auto& t : scene.model.tools)
+      if (t.name == d.tool) mould.push_back(t);
+    add_tool_surfaces(x, mould, net.x);
+    const bool driven = mould.front().motion.kind == macro::ToolMotion::Kind::displacement;
     std::vector<double> xyz;
     for (const Vec3& p : net.x) xyz.insert(xyz.end(), {p.x, p.y, p.z});
     x.add_step(0.0, xyz, {},
                {{"shear_angle_deg", gdeg},
                 {"locking_exceedance_deg", over},
                 {"eps11", e11},
-                {"eps22", e22}});
+                {"eps22", e22}},
+               tool_offsets(mould, {driven ? mould.front().motion.amplitude : 0.0}));
     x.finish();
     s["files"].insert(s["files"].end(), {"result.xdmf", "result.h5"});
   }

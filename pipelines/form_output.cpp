@@ -16,8 +16,8 @@
 #include "common/errors.hpp"
 #include "common/stopwatch.hpp"
 #include "macro/post/wrinkle.hpp"
-#include "macro/tools/tool_surface.hpp"
 #include "pipelines/field_picture.hpp"
+#include "pipelines/xdmf_tools.hpp"
 
 namespace wovenform::pipelines {
 
@@ -33,31 +33,6 @@ std::vector<std::vector<int>> cells_of(const macro::FabricMesh& m) {
   return c;
 }
 
-/// The tools' surfaces for ParaView, each over the part of space the blank can reach in the
-/// tool's own coordinates: the blank's box widened by a tenth of its diagonal, and along the
-/// tool's motion by its stroke (by half the diagonal for a force-driven tool).
-void add_tool_surfaces(common::XdmfWriter& xdmf, const macro::Model& m) {
-  macro::Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const auto& p : m.mesh.x0) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
-  const double diag = macro::norm(hi - lo), size = std::clamp(diag / 100, 0.5, 5.0);
-  for (const auto& t : m.tools) {
-    const double travel = t.motion.kind == macro::ToolMotion::Kind::displacement
-                              ? std::abs(t.motion.amplitude)
-                              : t.motion.kind == macro::ToolMotion::Kind::force ? 0.5 * diag : 0;
-    const macro::Vec3 a = t.motion.axis;
-    const macro::Vec3 w{0.1 * diag + travel * std::abs(a.x), 0.1 * diag + travel * std::abs(a.y),
-                        0.1 * diag + travel * std::abs(a.z)};
-    const macro::SurfaceMesh sm = macro::tool_surface(t.shape, {lo - w, hi + w}, size);
-    std::vector<double> xyz;
-    for (const auto& p : sm.nodes) xyz.insert(xyz.end(), {p.x, p.y, p.z});
-    std::vector<int> tris;
-    for (const auto& tr : sm.tris) tris.insert(tris.end(), tr.begin(), tr.end());
-    xdmf.add_rigid_surface(t.name, xyz, tris);
-  }
-}
 }  // namespace
 
 FormWriter::FormWriter(const macro::Scene& scene, const macro::ExplicitSolver& solver, std::string dir, bool quiet)
@@ -82,7 +57,7 @@ FormWriter::FormWriter(const macro::Scene& scene, const macro::ExplicitSolver& s
   if (scene_.write_xdmf)
   {
     xdmf_ = std::make_unique<common::XdmfWriter>(dir_, "result", cells_of(m.mesh), m.mesh.x0.size());
-    add_tool_surfaces(*xdmf_, m);
+    add_tool_surfaces(*xdmf_, m.tools, m.mesh.x0);
   }
   neighbours_ = macro::element_neighbours(m.mesh.quads, m.mesh.tris);
 }
@@ -132,16 +107,10 @@ void FormWriter::on_output(const macro::OutputState& s) {
       t2.push_back(e.t22);
     }
     std::vector<double> contact(s.contact->begin(), s.contact->end());
-    std::vector<double> offsets;  // each tool's translation along its axis
-    const auto& tools = solver_.model().tools;
-    for (std::size_t i = 0; i < tools.size(); ++i) {
-      const macro::Vec3 o = s.tool_displacement_mm[i] * tools[i].motion.axis;
-      offsets.insert(offsets.end(), {o.x, o.y, o.z});
-    }
     xdmf_->add_step(s.time_s, xyz, {{"contact_tool", contact}},
                     {{"shear_angle_deg", g}, {"eps11", e1}, {"eps22", e2}, {"t11_N", t1}, {"t22_N", t2},
                      {"wrinkle_indicator_deg", wrinkle_}},
-                    offsets);
+                    tool_offsets(solver_.model().tools, s.tool_displacement_mm));
   }
   if (!quiet_) {
     // One line per output step, rewritten in place on a terminal; the time left from the pace so
