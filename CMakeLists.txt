@@ -72,6 +72,12 @@ target_compile_definitions(wovenform_includes INTERFACE
   WOVENFORM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   EIGEN_MAX_ALIGN_BYTES=32 EIGEN_MAX_STATIC_ALIGN_BYTES=32)
 
+# Where `cmake --install` puts the data, and the way to it from the installed binary.
+include(GNUInstallDirs)
+set(WOVENFORM_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/wovenform/data)
+file(RELATIVE_PATH WOVENFORM_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${WOVENFORM_INSTALL_DATADIR})
+
 add_subdirectory(common)
 add_subdirectory(meso)
 add_subdirectory(macro)

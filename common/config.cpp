@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <vector>
@@ -456,7 +457,18 @@ json load_validated(const std::string& path, const std::string& schema_path) {
 std::string data_dir() {
   const char* env = std::getenv("WOVENFORM_DATA_DIR");
   if (env && *env) return env;
-  return WOVENFORM_SOURCE_DIR "/data";
+  // An installed binary: its data where `cmake --install` put it beside the binary's directory;
+  // a binary in the build tree has none there and takes the source tree's.
+  static const std::string found = [] {
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const auto d = (exe.parent_path() / WOVENFORM_DATA_FROM_BIN).lexically_normal();
+      if (std::filesystem::is_directory(d / "schemas", ec)) return d.string();
+    }
+    return std::string(WOVENFORM_SOURCE_DIR "/data");
+  }();
+  return found;
 }
 
 std::string schema_dir() { return data_dir() + "/schemas"; }

@@ -16,6 +16,12 @@ target_link_libraries(wovenform_pipelines PUBLIC wovenform_common wovenform_meso
                       PRIVATE wovenform_warnings ${wovenform_nlopt})
 add_executable(wovenform main.cpp)
 target_link_libraries(wovenform PRIVATE wovenform_pipelines wovenform_warnings)
+# `cmake --install build [--prefix P]`: the binary in P/bin, the data (schemas, default tables,
+# scenes, weaves, experiments) in P/share/wovenform/data, where the installed binary looks first
+# (common/config.cpp, data_dir).
+install(TARGETS wovenform RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION ${WOVENFORM_INSTALL_DATADIR}
+        PATTERN readme EXCLUDE PATTERN "*.py" EXCLUDE)
 
 if(WOVENFORM_BENCHMARKS)
   find_package(benchmark REQUIRED)

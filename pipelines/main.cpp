@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string>
 
+#include "common/config.hpp"
 #include "common/errors.hpp"
 #include "common/mpi_ranks.hpp"
 #include "pipelines/commands.hpp"
@@ -32,7 +33,8 @@ int main(int argc, char** argv) {
       "wovenform: forming simulation of dry woven reinforcements (meso unit cell -> tables -> "
       "macro woven-cell explicit solver).\nUnits: mm, N, s, tonne, MPa; angles in degrees in "
       "outputs.\nExit codes: 0 ok, 2 bad input, 3 numerical failure, 1 other."};
-  app.set_version_flag("--version", std::string("wovenform ") + WOVENFORM_VERSION);
+  app.set_version_flag("--version", std::string("wovenform ") + WOVENFORM_VERSION +
+                                        "\ndata: " + wovenform::common::data_dir());
   wp::GlobalOptions global;
   app.add_option("--threads", global.threads, "OpenMP threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);

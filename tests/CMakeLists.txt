@@ -16,3 +16,10 @@ foreach(part common meso macro pipelines)
     gtest_discover_tests(test_${part} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
   endif()
 endforeach()
+
+# `cmake --install` into a scratch prefix and the installed binary run on the installed data.
+add_test(NAME Install.InstalledBinaryUsesTheInstalledData
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                 -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_check -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+set_tests_properties(Install.InstalledBinaryUsesTheInstalledData PROPERTIES TIMEOUT 300)
