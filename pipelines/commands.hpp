@@ -25,5 +25,7 @@ void add_run_command(CLI::App& app, const GlobalOptions& global);
 void add_drape_command(CLI::App& app, const GlobalOptions& global);
 void add_identify_command(CLI::App& app, const GlobalOptions& global);
 void add_check_command(CLI::App& app, const GlobalOptions& global);
+/// `wovenform completion bash` (pipelines/cmd_completion.cpp): after every other subcommand.
+void add_completion_command(CLI::App& app);
 
 }  // namespace wovenform::pipelines

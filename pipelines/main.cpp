@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   wp::add_drape_command(app, global);
   wp::add_identify_command(app, global);
   wp::add_check_command(app, global);
+  wp::add_completion_command(app);
   // Under mpirun meso (and run's meso stage) spread their load cases over the ranks, identify
   // its evaluations; the other commands would run once per rank into the same files.
   for (const char* name : {"form", "mesh", "compare", "drape", "check"})
