@@ -106,28 +106,41 @@ cairo_t* text_context(cairo_surface_t* surface, int scale) {
   return cr;
 }
 
-/// Widest line's advance [px].
-double widest(cairo_t* cr, const std::string& s) {
+/// The box of `s` at `scale` (pixels: the widest line's advance, the lines' height) and the
+/// font's ascent, from one probe context.
+struct TextBox {
+  int w, h;
+  double ascent;
+};
+TextBox measure(const std::string& s, int scale) {
+  cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_A8, 1, 1);
+  cairo_t* cr = text_context(probe, scale);
+  cairo_font_extents_t fe;
+  cairo_font_extents(cr, &fe);
+  const auto lines = lines_of(s);
   double w = 0;
-  for (const auto& line : lines_of(s)) {
+  for (const auto& line : lines) {
     cairo_text_extents_t e;
     cairo_text_extents(cr, line.c_str(), &e);
     w = std::max(w, e.x_advance);
   }
-  return w;
+  cairo_destroy(cr);
+  cairo_surface_destroy(probe);
+  const int h = (static_cast<int>(lines.size()) - 1) * line_px(scale) +
+                static_cast<int>(std::ceil(fe.ascent + fe.descent));
+  return {s.empty() ? 0 : static_cast<int>(std::ceil(w)), h, fe.ascent};
 }
 }  // namespace
 
 void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {
-  const int w = text_width(s, scale), h = text_height(s, scale);
+  const TextBox box = measure(s, scale);
+  const int w = box.w, h = box.h;
   if (w <= 0 || h <= 0) return;
   cairo_surface_t* mask = cairo_image_surface_create(CAIRO_FORMAT_A8, w, h);
   cairo_t* cr = text_context(mask, scale);
-  cairo_font_extents_t fe;
-  cairo_font_extents(cr, &fe);
   const auto lines = lines_of(s);
   for (std::size_t k = 0; k < lines.size(); ++k) {
-    cairo_move_to(cr, 0, fe.ascent + static_cast<double>(k) * line_px(scale));
+    cairo_move_to(cr, 0, box.ascent + static_cast<double>(k) * line_px(scale));
     cairo_show_text(cr, lines[k].c_str());
   }
   cairo_destroy(cr);
@@ -148,26 +161,9 @@ void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {
   cairo_surface_destroy(mask);
 }
 
-int text_width(const std::string& s, int scale) {
-  if (s.empty()) return 0;
-  cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_A8, 1, 1);
-  cairo_t* cr = text_context(probe, scale);
-  const double w = widest(cr, s);
-  cairo_destroy(cr);
-  cairo_surface_destroy(probe);
-  return static_cast<int>(std::ceil(w));
-}
+int text_width(const std::string& s, int scale) { return measure(s, scale).w; }
 
-int text_height(const std::string& s, int scale) {
-  cairo_surface_t* probe = cairo_image_surface_create(CAIRO_FORMAT_A8, 1, 1);
-  cairo_t* cr = text_context(probe, scale);
-  cairo_font_extents_t fe;
-  cairo_font_extents(cr, &fe);
-  cairo_destroy(cr);
-  cairo_surface_destroy(probe);
-  const auto lines = static_cast<int>(lines_of(s).size());
-  return (lines - 1) * line_px(scale) + static_cast<int>(std::ceil(fe.ascent + fe.descent));
-}
+int text_height(const std::string& s, int scale) { return measure(s, scale).h; }
 
 namespace {
 void put_u32(std::string& out, std::uint32_t v) {
