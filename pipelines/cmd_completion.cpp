@@ -74,7 +74,8 @@ void add_completion_command(CLI::App& app) {
       "completion", "print a shell completion script: source <(wovenform completion bash)");
   cmd->add_option("shell", *shell, "the shell")->required()->check(CLI::IsMember({"bash"}));
   CLI::App* root = &app;
-  cmd->callback([root] { std::cout << bash_script(*root); });
+  // the callback holds the option's storage: CLI11 writes the parsed value there after this returns
+  cmd->callback([root, shell] { std::cout << bash_script(*root); });
 }
 
 }  // namespace wovenform::pipelines
