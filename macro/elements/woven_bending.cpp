@@ -1,0 +1,219 @@
+#include "macro/elements/woven_bending.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <utility>
+
+#include "common/errors.hpp"
+
+namespace wovenform::macro {
+
+namespace {
+using common::to_string_g;
+
+Vec3 unit(Vec3 v) { return (1.0 / norm(v)) * v; }
+
+/// Distance of p from the line through a and b.
+double distance_to_line(Vec3 p, Vec3 a, Vec3 b) {
+  return norm(cross(b - a, p - a)) / norm(b - a);
+}
+}  // namespace
+
+BendingCurve BendingCurve::from_points(const std::vector<double>& k, const std::vector<double>& m,
+                                       const std::string& what) {
+  if (k.size() != m.size() || k.size() < 2)
+    throw common::InputError(what + ": " + std::to_string(k.size()) + " curvatures and " +
+                             std::to_string(m.size()) +
+                             " moments, expected as many of each, at least 2");
+  if (k[0] != 0 || m[0] != 0)
+    throw common::InputError(what + ": the first point is (" + to_string_g(k[0]) + ", " +
+                             to_string_g(m[0]) + "), expected (0, 0)");
+  for (std::size_t i = 1; i < k.size(); ++i) {
+    if (!(k[i] > k[i - 1]))
+      throw common::InputError(what + ": curvature " + to_string_g(k[i]) + " after " +
+                               to_string_g(k[i - 1]) + ", expected strictly increasing");
+    if (!(m[i] >= m[i - 1]))
+      throw common::InputError(what + ": moment " + to_string_g(m[i]) + " after " +
+                               to_string_g(m[i - 1]) +
+                               ", expected non-decreasing (a bending law that softens to a "
+                               "negative slope has no stable explicit step)");
+  }
+  BendingCurve c;
+  c.has_table = true;
+  // a fine uniform grid through the points (exact at them when they are uniform themselves)
+  const int n = std::max<int>(static_cast<int>(k.size()), 257);
+  c.table = common::Table1D::resample(k, m, n, common::Outside::linear, common::Outside::linear, what);
+  return c;
+}
+
+double BendingCurve::energy(double k) const {
+  const double a = std::abs(k);
+  if (!has_table) return 0.5 * rigidity_N_mm * a * a;
+  // exact integral of the piecewise-linear interpolant (linear beyond the last point)
+  const double dx = table.dx();
+  const auto& y = table.values();
+  double e = 0, x = 0;
+  for (std::size_t i = 0; i + 1 < y.size() && x < a; ++i) {
+    const double x1 = std::min(a, x + dx);
+    e += 0.5 * (table(x) + table(x1)) * (x1 - x);
+    x = x1;
+  }
+  if (a > x) e += 0.5 * (table(x) + table(a)) * (a - x);
+  return e;
+}
+
+std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
+                                              const std::vector<std::array<int, 4>>& quads,
+                                              const std::vector<std::array<int, 3>>& tris,
+                                              Vec3 quad_warp, Vec3 quad_weft,
+                                              const std::vector<Vec3>& tri_warp,
+                                              const std::vector<Vec3>& tri_weft) {
+  // One side of an edge: the element, the edge's nodes in its order, its opposite point.
+  struct Side {
+    int elem, a, b;
+    std::array<int, 2> n;
+    std::array<double, 2> w;
+  };
+  std::map<std::pair<int, int>, std::vector<Side>> edges;
+  auto add = [&](int e, int a, int b, std::array<int, 2> n, std::array<double, 2> w) {
+    edges[{std::min(a, b), std::max(a, b)}].push_back({e, a, b, n, w});
+  };
+  for (std::size_t q = 0; q < quads.size(); ++q) {
+    const auto& v = quads[q];
+    for (int i = 0; i < 4; ++i)
+      add(static_cast<int>(q), v[i], v[(i + 1) % 4], {v[(i + 2) % 4], v[(i + 3) % 4]}, {0.5, 0.5});
+  }
+  const int nq = static_cast<int>(quads.size());
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const auto& v = tris[t];
+    for (int i = 0; i < 3; ++i)
+      add(nq + static_cast<int>(t), v[i], v[(i + 1) % 3], {v[(i + 2) % 3], v[(i + 2) % 3]}, {1.0, 0.0});
+  }
+  auto directions = [&](int e) {
+    if (e < nq) return std::pair{quad_warp, quad_weft};
+    return std::pair{tri_warp[static_cast<std::size_t>(e - nq)], tri_weft[static_cast<std::size_t>(e - nq)]};
+  };
+  std::vector<BendingHinge> hinges;
+  for (const auto& [key, sides] : edges) {
+    if (sides.size() != 2) continue;  // a boundary edge, or more than two elements on it
+    const Side& side1 = sides[0];
+    const Side& side2 = sides[1];
+    BendingHinge h;
+    h.a = side1.a;
+    h.b = side1.b;
+    h.n = {side1.n[0], side1.n[1], side2.n[0], side2.n[1]};
+    h.w = {side1.w[0], side1.w[1], side2.w[0], side2.w[1]};
+    h.elem1 = side1.elem;
+    h.elem2 = side2.elem;
+    const Vec3 xa = x0[static_cast<std::size_t>(h.a)], xb = x0[static_cast<std::size_t>(h.b)];
+    auto point = [&](int k0) {
+      return h.w[k0] * x0[static_cast<std::size_t>(h.n[k0])] +
+             h.w[k0 + 1] * x0[static_cast<std::size_t>(h.n[k0 + 1])];
+    };
+    const Vec3 p1 = point(0), p2 = point(2);
+    h.length0 = norm(xb - xa);
+    h.height0 = 0.5 * (distance_to_line(p1, xa, xb) + distance_to_line(p2, xa, xb));
+    if (!(h.length0 > 0) || !(h.height0 > 1e-9 * h.length0))
+      throw common::InputError("bending: degenerate hinge between elements " +
+                               std::to_string(h.elem1) + " and " + std::to_string(h.elem2) +
+                               " (edge " + std::to_string(h.a) + "-" + std::to_string(h.b) +
+                               "), expected elements of non-zero area");
+    Vec3 g[4];
+    h.theta0 = dihedral_angle(xa, xb, p1, p2, g);
+    // in-plane normal of the edge, in the first element's plane
+    const Vec3 e = unit(xb - xa);
+    const Vec3 nA = unit(cross(xb - xa, p1 - xa));
+    const Vec3 ne = unit(cross(nA, e));
+    double c2 = 0, s2 = 0;
+    for (int el : {h.elem1, h.elem2}) {
+      const auto [d1, d2] = directions(el);
+      const double c = dot(ne, unit(d1)), s = dot(ne, unit(d2));
+      c2 += 0.5 * c * c;
+      s2 += 0.5 * s * s;
+    }
+    h.c2 = c2;
+    h.s2 = s2;
+    hinges.push_back(h);
+  }
+  return hinges;
+}
+
+double dihedral_angle(Vec3 x0, Vec3 x1, Vec3 x2, Vec3 x3, Vec3 g[4]) {
+  const Vec3 e = x1 - x0;
+  const Vec3 NA = cross(e, x2 - x0);   // triangle (x0, x1, x2)
+  const Vec3 NB = cross(x0 - x1, x3 - x1);  // triangle (x1, x0, x3)
+  const double le2 = dot(e, e), le = std::sqrt(le2);
+  const double a2 = dot(NA, NA), b2 = dot(NB, NB);
+  // theta = atan2((nA x nB) . e_hat, nA . nB) with unit normals, scaled by |NA| |NB|
+  const double sn = dot(cross(NA, NB), e) / le, cs = dot(NA, NB);
+  const double theta = std::atan2(sn, cs);
+  // moving x2 along nA turns triangle A about the edge by -1/hA per mm (hA = |NA|/|e|), x3 along
+  // nB turns B likewise; the edge nodes take what keeps the gradient free of translations and
+  // of rotations about the edge
+  const Vec3 g2 = (-le / a2) * NA, g3 = (-le / b2) * NB;
+  const double tA = dot(x2 - x0, e) / le2, tB = dot(x3 - x0, e) / le2;
+  g[2] = g2;
+  g[3] = g3;
+  g[0] = -1.0 * ((1 - tA) * g2 + (1 - tB) * g3);
+  g[1] = -1.0 * (tA * g2 + tB * g3);
+  return theta;
+}
+
+namespace {
+struct HingeGeometry {
+  double theta;
+  Vec3 g[4];  ///< dtheta / d(a, b, p1, p2)
+};
+HingeGeometry geometry(const BendingHinge& h, const Vec3* x) {
+  auto p = [&](int k0) {
+    return h.w[k0] * x[h.n[k0]] + h.w[k0 + 1] * x[h.n[k0 + 1]];
+  };
+  HingeGeometry r{};
+  r.theta = dihedral_angle(x[h.a], x[h.b], p(0), p(2), r.g);
+  return r;
+}
+}  // namespace
+
+namespace {
+/// The hinge's curvature at its geometry, on the branch nearest its reference angle.
+double hinge_curvature(const BendingHinge& h, const HingeGeometry& G) {
+  double d = G.theta - h.theta0;
+  if (d > std::numbers::pi) d -= 2 * std::numbers::pi;
+  if (d < -std::numbers::pi) d += 2 * std::numbers::pi;
+  return d / h.height0;
+}
+}  // namespace
+
+void hinge_forces(const BendingHinge& h, const BendingLaw& law, const Vec3* x, Vec3 f[6]) {
+  const HingeGeometry G = geometry(h, x);
+  const double kappa = hinge_curvature(h, G);
+  const double dw = h.c2 * law.warp.moment(h.c2 * kappa) + h.s2 * law.weft.moment(h.s2 * kappa);
+  const double s = -h.length0 * dw;  // f = -L w'(kappa) dtheta/dx
+  f[0] = s * G.g[0];
+  f[1] = s * G.g[1];
+  f[2] = (s * h.w[0]) * G.g[2];
+  f[3] = (s * h.w[1]) * G.g[2];
+  f[4] = (s * h.w[2]) * G.g[3];
+  f[5] = (s * h.w[3]) * G.g[3];
+}
+
+double hinge_energy(const BendingHinge& h, const BendingLaw& law, const Vec3* x) {
+  const double kappa = hinge_curvature(h, geometry(h, x));
+  return h.length0 * h.height0 * (law.warp.energy(h.c2 * kappa) + law.weft.energy(h.s2 * kappa));
+}
+
+double hinge_stiffness_bound(const BendingHinge& h, const BendingLaw& law, const Vec3* x) {
+  const HingeGeometry G = geometry(h, x);
+  const double kappa = hinge_curvature(h, G);
+  const double d2w = h.c2 * h.c2 * law.warp.max_rigidity() + h.s2 * h.s2 * law.weft.max_rigidity();
+  const double dw = std::abs(h.c2 * law.warp.moment(h.c2 * kappa) + h.s2 * law.weft.moment(h.s2 * kappa));
+  double sg = 0;
+  for (const Vec3& g : G.g) sg += norm(g);
+  // the tangent L/h w'' g g^T plus the turning of the gradient itself (L w' d2theta/dx2, of the
+  // order of L w' |g|^2 h), Gershgorin over the hinge's rows
+  return h.length0 / h.height0 * sg * sg * (d2w + 2 * dw * h.height0);
+}
+
+}  // namespace wovenform::macro
