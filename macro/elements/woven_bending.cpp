@@ -69,7 +69,8 @@ std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
                                               const std::vector<std::array<int, 3>>& tris,
                                               Vec3 quad_warp, Vec3 quad_weft,
                                               const std::vector<Vec3>& tri_warp,
-                                              const std::vector<Vec3>& tri_weft) {
+                                              const std::vector<Vec3>& tri_weft,
+                                              const std::vector<char>& rigid) {
   // One side of an edge: the element, the edge's nodes in its order, its opposite point.
   struct Side {
     int elem, a, b;
@@ -96,17 +97,10 @@ std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
     return std::pair{tri_warp[static_cast<std::size_t>(e - nq)], tri_weft[static_cast<std::size_t>(e - nq)]};
   };
   std::vector<BendingHinge> hinges;
-  for (const auto& [key, sides] : edges) {
-    if (sides.size() != 2) continue;  // a boundary edge, or more than two elements on it
-    const Side& side1 = sides[0];
-    const Side& side2 = sides[1];
-    BendingHinge h;
-    h.a = side1.a;
-    h.b = side1.b;
-    h.n = {side1.n[0], side1.n[1], side2.n[0], side2.n[1]};
-    h.w = {side1.w[0], side1.w[1], side2.w[0], side2.w[1]};
-    h.elem1 = side1.elem;
-    h.elem2 = side2.elem;
+  auto is_rigid = [&](int e) { return !rigid.empty() && rigid[static_cast<std::size_t>(e)]; };
+  auto add_hinge = [&](BendingHinge h) {
+    if (is_rigid(h.elem1) && is_rigid(h.elem2)) return;
+    h.side = {is_rigid(h.elem1) ? 0.0 : 1.0, is_rigid(h.elem2) ? 0.0 : 1.0};
     const Vec3 xa = x0[static_cast<std::size_t>(h.a)], xb = x0[static_cast<std::size_t>(h.b)];
     auto point = [&](int k0) {
       return h.w[k0] * x0[static_cast<std::size_t>(h.n[k0])] +
@@ -114,7 +108,7 @@ std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
     };
     const Vec3 p1 = point(0), p2 = point(2);
     h.length0 = norm(xb - xa);
-    h.height0 = 0.5 * (distance_to_line(p1, xa, xb) + distance_to_line(p2, xa, xb));
+    h.height0 = 0.5 * (h.side[0] * distance_to_line(p1, xa, xb) + h.side[1] * distance_to_line(p2, xa, xb));
     if (!(h.length0 > 0) || !(h.height0 > 1e-9 * h.length0))
       throw common::InputError("bending: degenerate hinge between elements " +
                                std::to_string(h.elem1) + " and " + std::to_string(h.elem2) +
@@ -136,6 +130,39 @@ std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
     h.c2 = c2;
     h.s2 = s2;
     hinges.push_back(h);
+  };
+  for (const auto& [key, sides] : edges) {
+    if (sides.size() != 2) continue;  // a boundary edge, or more than two elements on it
+    const Side& side1 = sides[0];
+    const Side& side2 = sides[1];
+    BendingHinge h;
+    h.a = side1.a;
+    h.b = side1.b;
+    h.n = {side1.n[0], side1.n[1], side2.n[0], side2.n[1]};
+    h.w = {side1.w[0], side1.w[1], side2.w[0], side2.w[1]};
+    h.elem1 = side1.elem;
+    h.elem2 = side2.elem;
+    add_hinge(h);
+  }
+  // A quadrilateral's warping (its nodes alternately above and below its mean plane) moves no
+  // opposite-edge midpoint, so the edge hinges do not see it: on a bent blank that mode lowers
+  // their energy and folds the blank. Each quadrilateral's two diagonals are hinges too, at half
+  // weight each: flat for a bend along a yarn of a lattice along the yarns (the four nodes of
+  // such a quadrilateral stay in a plane), they give the twist kappa12 the energy
+  // (B1 + B2) kappa12^2 / 2 per unit area, the twisting rigidity (B1 + B2) / 4 of a plate with
+  // no Poisson coupling.
+  for (std::size_t q = 0; q < quads.size(); ++q) {
+    const auto& v = quads[q];
+    for (int i = 0; i < 2; ++i) {
+      BendingHinge h;
+      h.a = v[i];
+      h.b = v[i + 2];
+      h.n = {v[i + 1], v[i + 1], v[(i + 3) % 4], v[(i + 3) % 4]};
+      h.w = {1.0, 0.0, 1.0, 0.0};
+      h.elem1 = h.elem2 = static_cast<int>(q);
+      h.weight = 0.5;
+      add_hinge(h);
+    }
   }
   return hinges;
 }
@@ -162,35 +189,67 @@ double dihedral_angle(Vec3 x0, Vec3 x1, Vec3 x2, Vec3 x3, Vec3 g[4]) {
 }
 
 namespace {
+/// The hinge's curvature kappa = (theta - theta0) / h and its gradient with respect to a, b, p1
+/// and p2, h being the current mean distance of p1 and p2 from the edge line.
 struct HingeGeometry {
-  double theta;
-  Vec3 g[4];  ///< dtheta / d(a, b, p1, p2)
+  double kappa, height;
+  Vec3 g[4];  ///< dkappa / d(a, b, p1, p2)
 };
+
+/// d|e x r| with respect to the edge's ends x0, x1 and to the point p (r = p - origin of r).
+struct CrossNormGradient {
+  double value;
+  Vec3 d0, d1, dp;
+};
+CrossNormGradient cross_norm(Vec3 e, Vec3 r, bool r_from_x0) {
+  const Vec3 N = cross(e, r);
+  const double n = norm(N);
+  const Vec3 u = (1.0 / n) * N;
+  const Vec3 de = cross(r, u), dr = cross(u, e);  // d|N| = de . d(e) + dr . d(r)
+  // e = x1 - x0; r = p - x0 or p - x1
+  if (r_from_x0) return {n, -1.0 * (de + dr), de, dr};
+  return {n, -1.0 * de, de - dr, dr};
+}
+
 HingeGeometry geometry(const BendingHinge& h, const Vec3* x) {
   auto p = [&](int k0) {
     return h.w[k0] * x[h.n[k0]] + h.w[k0 + 1] * x[h.n[k0 + 1]];
   };
-  HingeGeometry r{};
-  r.theta = dihedral_angle(x[h.a], x[h.b], p(0), p(2), r.g);
-  return r;
-}
-}  // namespace
-
-namespace {
-/// The hinge's curvature at its geometry, on the branch nearest its reference angle.
-double hinge_curvature(const BendingHinge& h, const HingeGeometry& G) {
-  double d = G.theta - h.theta0;
+  const Vec3 x0 = x[h.a], x1 = x[h.b], p1 = p(0), p2 = p(2);
+  Vec3 gt[4];
+  double d = dihedral_angle(x0, x1, p1, p2, gt) - h.theta0;
+  // on the branch nearest the reference angle
   if (d > std::numbers::pi) d -= 2 * std::numbers::pi;
   if (d < -std::numbers::pi) d += 2 * std::numbers::pi;
-  return d / h.height0;
+  // current height: h = (|e x (p1 - x0)| + |e x (p2 - x1)|) / (2 |e|)
+  const Vec3 e = x1 - x0;
+  const double le = norm(e);
+  const Vec3 eh = (1.0 / le) * e;
+  const CrossNormGradient A = cross_norm(e, p1 - x0, true), B = cross_norm(e, p2 - x1, false);
+  const double fA = h.side[0], fB = h.side[1];
+  const double height = 0.5 * (fA * A.value + fB * B.value) / le;
+  // dh = (dA + dB) / (2 le) - h dle / le, dle = eh . (dx1 - dx0)
+  const double c = 0.5 / le;
+  const Vec3 dh0 = c * (fA * A.d0 + fB * B.d0) + (height / le) * eh;
+  const Vec3 dh1 = c * (fA * A.d1 + fB * B.d1) - (height / le) * eh;
+  const Vec3 dh2 = (c * fA) * A.dp, dh3 = (c * fB) * B.dp;
+  HingeGeometry r{};
+  r.height = height;
+  r.kappa = d / height;
+  const double ih = 1.0 / height, kh = r.kappa / height;
+  r.g[0] = ih * gt[0] - kh * dh0;
+  r.g[1] = ih * gt[1] - kh * dh1;
+  r.g[2] = ih * gt[2] - kh * dh2;
+  r.g[3] = ih * gt[3] - kh * dh3;
+  return r;
 }
 }  // namespace
 
 void hinge_forces(const BendingHinge& h, const BendingLaw& law, const Vec3* x, Vec3 f[6]) {
   const HingeGeometry G = geometry(h, x);
-  const double kappa = hinge_curvature(h, G);
+  const double kappa = G.kappa;
   const double dw = h.c2 * law.warp.moment(h.c2 * kappa) + h.s2 * law.weft.moment(h.s2 * kappa);
-  const double s = -h.length0 * dw;  // f = -L w'(kappa) dtheta/dx
+  const double s = h.weight * h.length0 * h.height0 * dw;  // dE/dx = L0 h0 w'(kappa) dkappa/dx
   f[0] = s * G.g[0];
   f[1] = s * G.g[1];
   f[2] = (s * h.w[0]) * G.g[2];
@@ -200,20 +259,20 @@ void hinge_forces(const BendingHinge& h, const BendingLaw& law, const Vec3* x, V
 }
 
 double hinge_energy(const BendingHinge& h, const BendingLaw& law, const Vec3* x) {
-  const double kappa = hinge_curvature(h, geometry(h, x));
-  return h.length0 * h.height0 * (law.warp.energy(h.c2 * kappa) + law.weft.energy(h.s2 * kappa));
+  const double kappa = geometry(h, x).kappa;
+  return h.weight * h.length0 * h.height0 * (law.warp.energy(h.c2 * kappa) + law.weft.energy(h.s2 * kappa));
 }
 
 double hinge_stiffness_bound(const BendingHinge& h, const BendingLaw& law, const Vec3* x) {
   const HingeGeometry G = geometry(h, x);
-  const double kappa = hinge_curvature(h, G);
+  const double kappa = G.kappa;
   const double d2w = h.c2 * h.c2 * law.warp.max_rigidity() + h.s2 * h.s2 * law.weft.max_rigidity();
   const double dw = std::abs(h.c2 * law.warp.moment(h.c2 * kappa) + h.s2 * law.weft.moment(h.s2 * kappa));
   double sg = 0;
   for (const Vec3& g : G.g) sg += norm(g);
-  // the tangent L/h w'' g g^T plus the turning of the gradient itself (L w' d2theta/dx2, of the
-  // order of L w' |g|^2 h), Gershgorin over the hinge's rows
-  return h.length0 / h.height0 * sg * sg * (d2w + 2 * dw * h.height0);
+  // the tangent L0 h0 w'' g g^T plus the turning of the gradient itself (L0 h0 w' d2kappa/dx2,
+  // of the order of L0 h0 w' |g|^2 h), Gershgorin over the hinge's rows
+  return h.weight * h.length0 * h.height0 * sg * sg * (d2w + 2 * dw * G.height);
 }
 
 }  // namespace wovenform::macro

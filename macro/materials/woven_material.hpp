@@ -12,6 +12,7 @@
 #include "common/material_tables.hpp"
 #include "common/tension_potential.hpp"
 #include "common/lanes.hpp"
+#include "macro/elements/woven_bending.hpp"
 
 namespace wovenform::macro {
 
@@ -108,6 +109,8 @@ struct WovenMaterial {
   double warp_spacing_mm = 1;     ///< p1, distance between warp yarns
   double weft_spacing_mm = 1;     ///< p2, distance between weft yarns
   double areal_density_t_per_mm2 = 1e-9;
+  /// Bending per yarn family (off when both are zero: the membrane of the paper).
+  BendingLaw bending;
   std::string description;        ///< for summaries: source and provenance
 
   TableTension table_tension() const {

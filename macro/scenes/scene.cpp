@@ -92,6 +92,28 @@ WovenMaterial load_material(const json& m, const std::string& file) {
   if (m.contains("warp_spacing_mm")) mat.warp_spacing_mm = m["warp_spacing_mm"].get<double>();
   if (m.contains("weft_spacing_mm")) mat.weft_spacing_mm = m["weft_spacing_mm"].get<double>();
   mat.areal_density_t_per_mm2 = m["areal_density_g_per_m2"].get<double>() * 1e-12;  // g/m^2 -> t/mm^2
+  if (m.contains("bending")) {
+    const json& b = m["bending"];
+    auto curve = [&](const char* family) {
+      const json& j = b[family];
+      const std::string where = std::string("/material/bending/") + family;
+      if (j.contains("rigidity_N_mm")) return BendingCurve::constant(j["rigidity_N_mm"].get<double>());
+      if (j.contains("bending_length_mm")) {
+        // Peirce: the flexural rigidity per unit width is the weight per unit area times c^3
+        const double c = j["bending_length_mm"].get<double>();
+        return BendingCurve::constant(mat.areal_density_t_per_mm2 * standard_gravity_mm_s2 * c * c * c);
+      }
+      try {
+        return BendingCurve::from_points(j["curvature_per_mm"].get<std::vector<double>>(),
+                                         j["moment_N_mm_per_mm"].get<std::vector<double>>(), where);
+      } catch (const InputError& e) {
+        throw InputError(file, where, j.dump(), e.what());
+      }
+    };
+    mat.bending.warp = curve("warp");
+    mat.bending.weft = curve("weft");
+    mat.description += "; bending: " + b["source"].get<std::string>();
+  }
   if (mat.tension_kind == WovenMaterial::TensionKind::potential) {
     mat.use_tension_potential(resolve(m.at("tables").get<std::string>(), file));
     mat.description += "; " + mat.potential->misfit_text();
@@ -267,6 +289,7 @@ Scene build_scene(const json& doc, const std::string& file) {
   sc.solver.output_count = s["output_steps"];
   sc.solver.penalty_factor = s["penalty_factor"];
   sc.solver.threads = s["threads"];
+  sc.solver.gravity_mm_s2 = vec(s["gravity_mm_s2"]);
   const json& o = doc["output"];
   sc.write_xdmf = o["xdmf"];
   sc.write_png = o["png"];

@@ -59,7 +59,6 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
   v_.assign(nn, {0, 0, 0});
   f_int_.assign(nn, {0, 0, 0});
   f_ext_.assign(nn, {0, 0, 0});
-  elem_force_.assign(4 * qref_.size() + 3 * tref_.size(), {0, 0, 0});
   elem_state_.assign(ne, {});
   contact_.assign(nn, 0);
   clamped_.assign(nn, 0);
@@ -68,12 +67,35 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
       if (n < 0 || static_cast<std::size_t>(n) >= nn) throw common::InputError("clamp " + c.name + ": node " + std::to_string(n) + " outside the mesh");
       clamped_[static_cast<std::size_t>(n)] = 1;
     }
+  if (mat.bending.active()) {
+    // an element whose nodes are all clamped is rigid: the hinges next to it see a clamped edge
+    std::vector<char> rigid(ne, 0);
+    auto all_clamped = [&](const auto& nodes) {
+      return std::all_of(nodes.begin(), nodes.end(), [&](int k) { return clamped_[static_cast<std::size_t>(k)] != 0; });
+    };
+    for (std::size_t q = 0; q < mesh.quads.size(); ++q) rigid[q] = all_clamped(mesh.quads[q]);
+    for (std::size_t t = 0; t < mesh.tris.size(); ++t) rigid[qref_.size() + t] = all_clamped(mesh.tris[t]);
+    hinges_ = make_bending_hinges(mesh.x0, mesh.quads, mesh.tris, mesh.warp_dir, mesh.weft_dir,
+                                  mesh.tri_warp, mesh.tri_weft, rigid);
+    std::vector<int> cnt(ne + 1, 0);
+    for (const auto& h : hinges_) ++cnt[static_cast<std::size_t>(h.elem1) + 1], ++cnt[static_cast<std::size_t>(h.elem2) + 1];
+    for (std::size_t e = 0; e < ne; ++e) cnt[e + 1] += cnt[e];
+    elem_hinge_offset_ = cnt;
+    elem_hinges_.assign(static_cast<std::size_t>(cnt[ne]), 0);
+    for (std::size_t i = 0; i < hinges_.size(); ++i)
+      for (int e : {hinges_[i].elem1, hinges_[i].elem2}) elem_hinges_[static_cast<std::size_t>(cnt[static_cast<std::size_t>(e)]++)] = static_cast<int>(i);
+  }
+  hinge_slot0_ = 4 * qref_.size() + 3 * tref_.size();
+  elem_force_.assign(hinge_slot0_ + 6 * hinges_.size(), {0, 0, 0});
   // node -> element force slots, for a gather without atomics
   std::vector<int> count(nn + 1, 0);
   for (const auto& q : mesh.quads)
     for (int k : q) ++count[static_cast<std::size_t>(k) + 1];
   for (const auto& t : mesh.tris)
     for (int k : t) ++count[static_cast<std::size_t>(k) + 1];
+  auto hinge_nodes = [](const BendingHinge& h) { return std::array<int, 6>{h.a, h.b, h.n[0], h.n[1], h.n[2], h.n[3]}; };
+  for (const auto& h : hinges_)
+    for (int k : hinge_nodes(h)) ++count[static_cast<std::size_t>(k) + 1];
   for (std::size_t i = 0; i < nn; ++i) count[i + 1] += count[i];
   gather_offset_ = count;
   gather_slot_.assign(static_cast<std::size_t>(count[nn]), 0);
@@ -83,10 +105,14 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
     for (int k : q) gather_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = slot++;
   for (const auto& t : mesh.tris)
     for (int k : t) gather_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = slot++;
+  for (const auto& h : hinges_)
+    for (int k : hinge_nodes(h)) gather_slot_[static_cast<std::size_t>(fill[static_cast<std::size_t>(k)]++)] = slot++;
   elem_scale_.assign(ne, 1.0);
   parallel_ = ne >= 2000;  // below this, thread start-up costs more than it saves
   setup_mass();
   physical_mass_ = mass_;
+  weight_.assign(nn, {0, 0, 0});
+  for (std::size_t n = 0; n < nn; ++n) weight_[n] = physical_mass_[n] * settings_.gravity_mm_s2;
   // tools: state, and no tool may start inside the blank
   const double half = 0.5 * model_.thickness_mm;
   tool_s_.assign(model_.tools.size(), 0);
@@ -148,6 +174,11 @@ void ExplicitSolver::internal_forces(const Tension& tension, const Shear& shear,
                                            &elem_force_[4 * static_cast<std::size_t>(nq) + 3 * static_cast<std::size_t>(e)]);
       if (store) elem_state_[static_cast<std::size_t>(nq + e)] = s;
     }
+    const long nh = static_cast<long>(hinges_.size());
+#pragma omp for schedule(static)
+    for (long i = 0; i < nh; ++i)
+      hinge_forces(hinges_[static_cast<std::size_t>(i)], model_.material.bending, x_.data(),
+                   &elem_force_[hinge_slot0_ + 6 * static_cast<std::size_t>(i)]);
   }
 }
 
@@ -171,14 +202,25 @@ double ExplicitSolver::element_omega2(std::size_t e, const Tension& tension, con
     const Vec3 x[4] = {x_[q[0]], x_[q[1]], x_[q[2]], x_[q[3]]};
     const double me = 0.25 * rho * qref_[e].area0 * elem_scale_[e];
     const double m[4] = {me, me, me, me};
-    return quad_omega2(qref_[e], x, m, tension, shear);
+    return quad_omega2(qref_[e], x, m, tension, shear) + bending_omega2(e, me);
   }
   const std::size_t i = e - qref_.size();
   const auto& t = mesh.tris[i];
   const Vec3 x[3] = {x_[t[0]], x_[t[1]], x_[t[2]]};
   const double me = rho * tref_[i].area0 / 3 * elem_scale_[e];
   const double m[3] = {me, me, me};
-  return tri_omega2(tref_[i], x, m, tension, shear);
+  return tri_omega2(tref_[i], x, m, tension, shear) + bending_omega2(e, me);
+}
+
+double ExplicitSolver::bending_omega2(std::size_t e, double node_mass) const {
+  if (hinges_.empty()) return 0;
+  // Gershgorin rows add: the element's hinges over the element's own share of a node's mass
+  // (a node's mass is at least that)
+  double k = 0;
+  for (int i = elem_hinge_offset_[e]; i < elem_hinge_offset_[e + 1]; ++i)
+    k += hinge_stiffness_bound(hinges_[static_cast<std::size_t>(elem_hinges_[static_cast<std::size_t>(i)])],
+                               model_.material.bending, x_.data());
+  return k / node_mass;
 }
 
 template <class Tension, class Shear>
@@ -417,11 +459,11 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
       v_prev[n] = v_[n];
       if (clamped_[n]) continue;
       const Vec3 fd = (-alpha * mass_[n]) * v_[n];
-      const Vec3 a = (1.0 / mass_[n]) * (f_ext_[n] - f_int_[n] + fd);
+      const Vec3 a = (1.0 / mass_[n]) * (f_ext_[n] + weight_[n] - f_int_[n] + fd);
       v_[n] = v_[n] + dt_avg * a;
       const Vec3 dx = 0.5 * dt_prev * v_prev[n] + 0.5 * dt * v_[n];
       dW_int += dot(f_int_[n], dx);
-      dW_ext += dot(f_ext_[n], dx);
+      dW_ext += dot(f_ext_[n] + weight_[n], dx);
       dW_c += dot(f_ext_[n], dx);
       dW_d -= dot(fd, dx);
       const Vec3 vm = 0.5 * (v_prev[n] + v_[n]);
@@ -440,10 +482,10 @@ RunSummary ExplicitSolver::run(SolverObserver& observer) {
         const Vec3 X = model_.mesh.x0[n];
         const Vec3 xn1 = cl.position(X, d1);
         const Vec3 vnew = (1.0 / dt) * (xn1 - x_[n]);
-        const Vec3 R = (mass_[n] / dt_avg) * (vnew - v_prev[n]) + f_int_[n] - f_ext_[n];
+        const Vec3 R = (mass_[n] / dt_avg) * (vnew - v_prev[n]) + f_int_[n] - f_ext_[n] - weight_[n];
         const Vec3 dx = 0.5 * dt_prev * v_prev[n] + 0.5 * dt * vnew;
         dW_int += dot(f_int_[n], dx);
-        dW_ext += dot(f_ext_[n] + R, dx);
+        dW_ext += dot(f_ext_[n] + weight_[n] + R, dx);
         dW_c += dot(f_ext_[n], dx);
         const Vec3 vm = 0.5 * (v_prev[n] + vnew);
         ke += 0.5 * mass_[n] * dot(vm, vm);

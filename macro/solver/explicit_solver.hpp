@@ -24,6 +24,7 @@ struct SolverSettings {
   int step_update_interval = 20;       ///< steps between two evaluations of the critical step
   double blowup_energy_ratio = 10;     ///< stop when E_int + E_kin exceeds this x (work in + floor)
   long max_steps = 50'000'000;
+  Vec3 gravity_mm_s2{0, 0, 0};         ///< body acceleration on the physical mass (not the scaled one)
 };
 
 /// One output step.
@@ -88,6 +89,8 @@ class ExplicitSolver {
   /// Upper estimate of element e's squared highest frequency with its (scaled) mass share.
   template <class Tension, class Shear>
   double element_omega2(std::size_t e, const Tension& tension, const Shear& shear) const;
+  /// Squared frequency the bending hinges of element e add at a node of mass node_mass.
+  double bending_omega2(std::size_t e, double node_mass) const;
   template <class Tension, class Shear>
   double stable_step_impl(const Tension& tension, const Shear& shear, double target, int* element);
   void gather_forces();
@@ -99,9 +102,13 @@ class ExplicitSolver {
   std::vector<QuadRef> qref_;
   std::vector<QuadBatch> qbatch_;  ///< qref_ in batches of lane_count (internal forces)
   std::vector<TriRef> tref_;
+  std::vector<BendingHinge> hinges_;         ///< interior edges, when the material bends
+  std::vector<int> elem_hinge_offset_, elem_hinges_;  ///< element -> its hinges (CSR)
+  std::size_t hinge_slot0_ = 0;              ///< first hinge force slot in elem_force_
   std::vector<double> mass_, physical_mass_;
   std::vector<double> elem_scale_;  ///< mass-scaling factor per element
   std::vector<Vec3> x_, v_, f_int_, f_ext_, elem_force_;
+  std::vector<Vec3> weight_;  ///< physical mass x gravity per node
   std::vector<WovenPointState> elem_state_;
   std::vector<int> gather_offset_, gather_slot_, contact_;
   std::vector<char> clamped_;

@@ -1,4 +1,4 @@
-// The rotation-free bending hinges (macro/elements/woven_bending.hpp): forces are the exact
+// The rotation-free bending hinges (macro/elements/woven_bending.hpp): internal forces are the exact
 // gradient of the energy, rigid motion and in-plane motion bend nothing, and a strip bent to a
 // circular arc gives back the input moment-curvature law.
 #include "macro/elements/woven_bending.hpp"
@@ -15,8 +15,8 @@
 using namespace wovenform::macro;
 
 namespace {
-std::vector<BendingHinge> hinges_of(const FabricMesh& m) {
-  return make_bending_hinges(m.x0, m.quads, m.tris, m.warp_dir, m.weft_dir, m.tri_warp, m.tri_weft);
+std::vector<BendingHinge> hinges_of(const FabricMesh& m, const std::vector<char>& rigid = {}) {
+  return make_bending_hinges(m.x0, m.quads, m.tris, m.warp_dir, m.weft_dir, m.tri_warp, m.tri_weft, rigid);
 }
 
 double total_energy(const std::vector<BendingHinge>& hs, const BendingLaw& law, const std::vector<Vec3>& x) {
@@ -79,11 +79,14 @@ TEST(WovenBending, DihedralAngleGradientMatchesFiniteDifferences) {
   }
 }
 
-TEST(WovenBending, ForcesAreMinusTheEnergyGradientOnDistortedPatches) {
+TEST(WovenBending, InternalForcesAreTheEnergyGradientOnDistortedPatches) {
   for (bool triangles : {false, true})
     for (double orientation : {0.0, 30.0}) {
       const FabricMesh m = mesh_rectangle({12, 9, {0, 0, 0}, 3, orientation, triangles});
-      const auto hs = hinges_of(m);
+      // the first two elements held rigid: the hinges beside them have a clamped side
+      std::vector<char> rigid(m.elements(), 0);
+      rigid[0] = rigid[1] = 1;
+      const auto hs = hinges_of(m, rigid);
       ASSERT_FALSE(hs.empty());
       const BendingLaw law = nonlinear_law();
       const std::vector<Vec3> x = distorted(m, 0.4, 7);
@@ -97,7 +100,7 @@ TEST(WovenBending, ForcesAreMinusTheEnergyGradientOnDistortedPatches) {
           std::vector<Vec3> xp = x, xm = x;
           (c == 0 ? xp[n].x : (c == 1 ? xp[n].y : xp[n].z)) += h;
           (c == 0 ? xm[n].x : (c == 1 ? xm[n].y : xm[n].z)) -= h;
-          const double fd = -(total_energy(hs, law, xp) - total_energy(hs, law, xm)) / (2 * h);
+          const double fd = (total_energy(hs, law, xp) - total_energy(hs, law, xm)) / (2 * h);
           const double an = c == 0 ? f[n].x : (c == 1 ? f[n].y : f[n].z);
           EXPECT_NEAR(an, fd, 2e-6 * fmax) << (triangles ? "triangles" : "quads") << " orientation " << orientation
                                            << " node " << n << " component " << c;
@@ -130,16 +133,17 @@ TEST(WovenBending, RigidMotionAndInPlaneShearBendNothing) {
 }
 
 TEST(WovenBending, StripBentToAnArcGivesBackTheMomentCurvatureLaw) {
-  // A strip along the warp (or along the weft) of uneven element lengths wrapped on cylinders:
-  // the energy is the interior hinges' area times W(kappa), and M = dE/dkappa / area matches the
-  // input law within 1 % (it is exact up to round-off and the resampled table).
+  // A strip along the warp of uneven element lengths wrapped on cylinders: the energy is the
+  // interior hinges' area times W(kappa), and M = dE/dkappa / area matches the input law within
+  // 1 % (the chord's error (kappa s)^2 / 24 is 0.2 % at the largest curvature).
   const BendingLaw law = nonlinear_law();
-  FabricMesh m = mesh_rectangle({60, 6, {30, 0, 0}, 3, 0, false});
-  // uneven spacing along x: x -> x + 0.8 sin(x)
-  for (auto& p : m.x0) p.x += 0.8 * std::sin(p.x);
+  FabricMesh m = mesh_rectangle({60, 6, {30, 0, 0}, 2, 0, false});
+  // uneven spacing along x: x -> x + 0.5 sin(x), elements of 1.3 to 2.7 mm (kappa h <= 0.22)
+  for (auto& p : m.x0) p.x += 0.5 * std::sin(p.x);
   const auto hs = hinges_of(m);
   double area = 0;
-  for (const auto& h : hs) area += h.length0 * h.height0 * h.c2;  // the hinges that bend the warp
+  for (const auto& h : hs)  // the edge hinges that bend the warp (the diagonals stay flat here)
+    if (h.weight == 1) area += h.length0 * h.height0 * h.c2;
   for (double kappa : {0.004, 0.02, 0.08}) {
     auto wrapped = [&](double k) {
       std::vector<Vec3> x;
