@@ -127,7 +127,7 @@ nlohmann::json run_meso(const std::string& weave_path, const std::string& out_di
               << " nodes, " << cell.checks.hexahedra << " hexahedra; "
               << spec.k_values.size() << " biaxial rays + shear on "
               << (n_ranks > 1 ? std::to_string(n_ranks) + " MPI ranks of " : std::string())
-              << o.threads << " threads\n" << std::flush;
+              << o.threads << (o.threads == 1 ? " thread\n" : " threads\n") << std::flush;
   std::mutex io;
   // Finished cases of an earlier run into this directory with the same inputs are reused; each
   // case computed now is kept as soon as it ends.
