@@ -64,13 +64,10 @@ double BendingCurve::energy(double k) const {
   return e;
 }
 
-std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
-                                              const std::vector<std::array<int, 4>>& quads,
-                                              const std::vector<std::array<int, 3>>& tris,
-                                              Vec3 quad_warp, Vec3 quad_weft,
-                                              const std::vector<Vec3>& tri_warp,
-                                              const std::vector<Vec3>& tri_weft,
-                                              const std::vector<char>& rigid) {
+std::vector<BendingHinge> make_bending_hinges(const FabricMesh& mesh, const std::vector<char>& rigid) {
+  const auto& x0 = mesh.x0;
+  const auto& quads = mesh.quads;
+  const auto& tris = mesh.tris;
   // One side of an edge: the element, the edge's nodes in its order, its opposite point.
   struct Side {
     int elem, a, b;
@@ -93,8 +90,8 @@ std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
       add(nq + static_cast<int>(t), v[i], v[(i + 1) % 3], {v[(i + 2) % 3], v[(i + 2) % 3]}, {1.0, 0.0});
   }
   auto directions = [&](int e) {
-    if (e < nq) return std::pair{quad_warp, quad_weft};
-    return std::pair{tri_warp[static_cast<std::size_t>(e - nq)], tri_weft[static_cast<std::size_t>(e - nq)]};
+    if (e < nq) return std::pair{mesh.warp_dir, mesh.weft_dir};
+    return std::pair{mesh.tri_warp[static_cast<std::size_t>(e - nq)], mesh.tri_weft[static_cast<std::size_t>(e - nq)]};
   };
   std::vector<BendingHinge> hinges;
   auto is_rigid = [&](int e) { return !rigid.empty() && rigid[static_cast<std::size_t>(e)]; };

@@ -29,6 +29,7 @@
 
 #include "common/table1d.hpp"
 #include "macro/elements/woven_kernel.hpp"
+#include "macro/mesh/blank_mesh.hpp"
 
 namespace wovenform::macro {
 
@@ -88,13 +89,7 @@ struct BendingHinge {
 /// every quadrilateral (which see its warping; see the .cpp). `rigid` (per element, quads then
 /// triangles; empty: none) marks elements held rigid: no hinge between two of them, and the
 /// side of a hinge on one counts as clamped (BendingHinge::side).
-std::vector<BendingHinge> make_bending_hinges(const std::vector<Vec3>& x0,
-                                              const std::vector<std::array<int, 4>>& quads,
-                                              const std::vector<std::array<int, 3>>& tris,
-                                              Vec3 quad_warp, Vec3 quad_weft,
-                                              const std::vector<Vec3>& tri_warp,
-                                              const std::vector<Vec3>& tri_weft,
-                                              const std::vector<char>& rigid = {});
+std::vector<BendingHinge> make_bending_hinges(const FabricMesh& mesh, const std::vector<char>& rigid = {});
 
 /// Signed dihedral angle between the triangles (x0, x1, x2) and (x1, x0, x3) (0 when flat with
 /// x2 and x3 on either side of the edge x0-x1) and its gradient g[k] = dtheta/dx_k.

@@ -75,8 +75,7 @@ ExplicitSolver::ExplicitSolver(Model model, SolverSettings settings)
     };
     for (std::size_t q = 0; q < mesh.quads.size(); ++q) rigid[q] = all_clamped(mesh.quads[q]);
     for (std::size_t t = 0; t < mesh.tris.size(); ++t) rigid[qref_.size() + t] = all_clamped(mesh.tris[t]);
-    hinges_ = make_bending_hinges(mesh.x0, mesh.quads, mesh.tris, mesh.warp_dir, mesh.weft_dir,
-                                  mesh.tri_warp, mesh.tri_weft, rigid);
+    hinges_ = make_bending_hinges(mesh, rigid);
     std::vector<int> cnt(ne + 1, 0);
     for (const auto& h : hinges_) ++cnt[static_cast<std::size_t>(h.elem1) + 1], ++cnt[static_cast<std::size_t>(h.elem2) + 1];
     for (std::size_t e = 0; e < ne; ++e) cnt[e + 1] += cnt[e];

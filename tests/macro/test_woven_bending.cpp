@@ -16,7 +16,7 @@ using namespace wovenform::macro;
 
 namespace {
 std::vector<BendingHinge> hinges_of(const FabricMesh& m, const std::vector<char>& rigid = {}) {
-  return make_bending_hinges(m.x0, m.quads, m.tris, m.warp_dir, m.weft_dir, m.tri_warp, m.tri_weft, rigid);
+  return make_bending_hinges(m, rigid);
 }
 
 double total_energy(const std::vector<BendingHinge>& hs, const BendingLaw& law, const std::vector<Vec3>& x) {
