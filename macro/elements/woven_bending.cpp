@@ -193,51 +193,42 @@ struct HingeGeometry {
   Vec3 g[4];  ///< dkappa / d(a, b, p1, p2)
 };
 
-/// d|e x r| with respect to the edge's ends x0, x1 and to the point p (r = p - origin of r).
-struct CrossNormGradient {
-  double value;
-  Vec3 d0, d1, dp;
-};
-CrossNormGradient cross_norm(Vec3 e, Vec3 r, bool r_from_x0) {
-  const Vec3 N = cross(e, r);
-  const double n = norm(N);
-  const Vec3 u = (1.0 / n) * N;
-  const Vec3 de = cross(r, u), dr = cross(u, e);  // d|N| = de . d(e) + dr . d(r)
-  // e = x1 - x0; r = p - x0 or p - x1
-  if (r_from_x0) return {n, -1.0 * (de + dr), de, dr};
-  return {n, -1.0 * de, de - dr, dr};
-}
-
 HingeGeometry geometry(const BendingHinge& h, const Vec3* x) {
   auto p = [&](int k0) {
     return h.w[k0] * x[h.n[k0]] + h.w[k0 + 1] * x[h.n[k0 + 1]];
   };
   const Vec3 x0 = x[h.a], x1 = x[h.b], p1 = p(0), p2 = p(2);
-  Vec3 gt[4];
-  double d = dihedral_angle(x0, x1, p1, p2, gt) - h.theta0;
+  // the dihedral angle as in dihedral_angle(), sharing its cross products with the heights
+  const Vec3 e = x1 - x0, rA = p1 - x0, rB = p2 - x1;
+  const Vec3 NA = cross(e, rA), NB = cross(rB, e);  // NB = (x0 - x1) x (p2 - x1)
+  const double le2 = dot(e, e), le = std::sqrt(le2);
+  const double a2 = dot(NA, NA), b2 = dot(NB, NB), a = std::sqrt(a2), b = std::sqrt(b2);
+  double d = std::atan2(dot(cross(NA, NB), e) / le, dot(NA, NB)) - h.theta0;
   // on the branch nearest the reference angle
   if (d > std::numbers::pi) d -= 2 * std::numbers::pi;
   if (d < -std::numbers::pi) d += 2 * std::numbers::pi;
-  // current height: h = (|e x (p1 - x0)| + |e x (p2 - x1)|) / (2 |e|)
-  const Vec3 e = x1 - x0;
-  const double le = norm(e);
-  const Vec3 eh = (1.0 / le) * e;
-  const CrossNormGradient A = cross_norm(e, p1 - x0, true), B = cross_norm(e, p2 - x1, false);
+  const Vec3 gt2 = (-le / a2) * NA, gt3 = (-le / b2) * NB;
+  const double tA = dot(rA, e) / le2, tB = dot(p2 - x0, e) / le2;
+  const Vec3 gt0 = -1.0 * ((1 - tA) * gt2 + (1 - tB) * gt3), gt1 = -1.0 * (tA * gt2 + tB * gt3);
+  // current height h = (|e x rA| + |e x rB|) / (2 |e|) = (a + b) / (2 le) and its gradient:
+  // d|e x r| = (r x u) . de + (u x e) . dr with u the unit normal of e x r
+  const Vec3 uA = (1.0 / a) * NA, uB = (-1.0 / b) * NB;  // e x rB = -NB
+  const Vec3 deA = cross(rA, uA), drA = cross(uA, e), deB = cross(rB, uB), drB = cross(uB, e);
   const double fA = h.side[0], fB = h.side[1];
-  const double height = 0.5 * (fA * A.value + fB * B.value) / le;
-  // dh = (dA + dB) / (2 le) - h dle / le, dle = eh . (dx1 - dx0)
-  const double c = 0.5 / le;
-  const Vec3 dh0 = c * (fA * A.d0 + fB * B.d0) + (height / le) * eh;
-  const Vec3 dh1 = c * (fA * A.d1 + fB * B.d1) - (height / le) * eh;
-  const Vec3 dh2 = (c * fA) * A.dp, dh3 = (c * fB) * B.dp;
+  const double height = 0.5 * (fA * a + fB * b) / le;
+  // dh = (d|A| + d|B|) / (2 le) - h dle / le, dle = e/le . (dx1 - dx0); rA = p1 - x0, rB = p2 - x1
+  const double c = 0.5 / le, hl = height / le2;
+  const Vec3 dh0 = c * (-fA * (deA + drA) - fB * deB) + hl * e;
+  const Vec3 dh1 = c * (fA * deA + fB * (deB - drB)) - hl * e;
+  const Vec3 dh2 = (c * fA) * drA, dh3 = (c * fB) * drB;
   HingeGeometry r{};
   r.height = height;
   r.kappa = d / height;
   const double ih = 1.0 / height, kh = r.kappa / height;
-  r.g[0] = ih * gt[0] - kh * dh0;
-  r.g[1] = ih * gt[1] - kh * dh1;
-  r.g[2] = ih * gt[2] - kh * dh2;
-  r.g[3] = ih * gt[3] - kh * dh3;
+  r.g[0] = ih * gt0 - kh * dh0;
+  r.g[1] = ih * gt1 - kh * dh1;
+  r.g[2] = ih * gt2 - kh * dh2;
+  r.g[3] = ih * gt3 - kh * dh3;
   return r;
 }
 }  // namespace

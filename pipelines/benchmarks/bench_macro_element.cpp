@@ -1,11 +1,13 @@
 // Woven element kernel: nanoseconds per element per step (one core), inline laws and tables
-// (bilinear as given, and through their potential).
+// (bilinear as given, and through their potential); the bending hinges' extra cost per element.
 #include <benchmark/benchmark.h>
 
 #include <random>
 
+#include "macro/elements/woven_bending.hpp"
 #include "macro/elements/woven_quad4.hpp"
 #include "macro/elements/woven_tri3.hpp"
+#include "macro/mesh/blank_mesh.hpp"
 #include "macro/scenes/scene.hpp"
 
 using namespace wovenform::macro;
@@ -86,6 +88,30 @@ void BM_QuadKernel_DefaultTablesPotential(benchmark::State& state) {
 void BM_QuadBatchKernel_DefaultTablesPotential(benchmark::State& state) {
   run(state, default_material().potential_tension(), default_material().table_shear(), true);
 }
+// The bending hinges of a 150 x 150 mm blank of 1.5 mm quadrilaterals (10 000 elements: two
+// edge hinges and two half-weight diagonals per element), rumpled and sheared, per element and
+// step; compare with the membrane kernel above (the solver runs both each step).
+void BM_BendingHinges(benchmark::State& state) {
+  const FabricMesh mesh = mesh_rectangle({150, 150, {0, 0, 0}, 1.5, 0, false});
+  const auto hinges = make_bending_hinges(mesh);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  std::vector<Vec3> x;
+  for (const Vec3& X : mesh.x0) x.push_back({1.01 * X.x + 0.3 * X.y + u(rng), 0.2 * X.x + 1.005 * X.y + u(rng), 0.002 * X.x * X.x + u(rng)});
+  BendingLaw law;
+  law.warp = BendingCurve::constant(0.9);
+  law.weft = BendingCurve::constant(0.9);
+  std::vector<Vec3> f(6 * hinges.size());
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < hinges.size(); ++i) hinge_forces(hinges[i], law, x.data(), &f[6 * i]);
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+  const auto n = static_cast<double>(mesh.quads.size());
+  state.counters["ns_per_element"] = benchmark::Counter(static_cast<double>(state.iterations()) * n,
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["hinges_per_element"] = static_cast<double>(hinges.size()) / n;
+}
 }  // namespace
 
 BENCHMARK(BM_QuadKernel_InlineLaws)->Arg(10000);
@@ -94,3 +120,4 @@ BENCHMARK(BM_QuadBatchKernel_InlineLaws)->Arg(10000);
 BENCHMARK(BM_QuadBatchKernel_DefaultTables)->Arg(10000);
 BENCHMARK(BM_QuadKernel_DefaultTablesPotential)->Arg(10000);
 BENCHMARK(BM_QuadBatchKernel_DefaultTablesPotential)->Arg(10000);
+BENCHMARK(BM_BendingHinges);
