@@ -258,9 +258,11 @@ double hinge_stiffness_bound(const BendingHinge& h, const BendingLaw& law, const
   const double dw = std::abs(h.c2 * law.warp.moment(h.c2 * kappa) + h.s2 * law.weft.moment(h.s2 * kappa));
   double sg = 0;
   for (const Vec3& g : G.g) sg += norm(g);
-  // the tangent L0 h0 w'' g g^T plus the turning of the gradient itself (L0 h0 w' d2kappa/dx2,
-  // of the order of L0 h0 w' |g|^2 h), Gershgorin over the hinge's rows
-  return h.weight * h.length0 * h.height0 * sg * sg * (d2w + 2 * dw * G.height);
+  // the tangent L0 h0 w'' g g^T plus the turning of the gradient itself, L0 h0 w' d2kappa/dx2,
+  // taken as 32 L0 h0 |w'| h |g|^2: on hinges distorted, rumpled and compressed at random the
+  // Gershgorin row sums of the finite-difference Hessian reached 0.57 of this bound at most
+  // (4.4 times the bound with 2 in place of 32; tests/macro/test_woven_bending.cpp)
+  return h.weight * h.length0 * h.height0 * sg * sg * (d2w + 32 * dw * G.height);
 }
 
 }  // namespace wovenform::macro

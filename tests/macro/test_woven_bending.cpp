@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -158,6 +160,56 @@ TEST(WovenBending, StripBentToAnArcGivesBackTheMomentCurvatureLaw) {
                      (2 * dk) / area;
     EXPECT_NEAR(M, law.warp.moment(kappa), 0.01 * law.warp.moment(kappa)) << "kappa " << kappa;
   }
+}
+
+TEST(WovenBending, StiffnessBoundCoversTheHessianOfDistortedCompressedHinges) {
+  // The stable step takes each hinge's stiffness from hinge_stiffness_bound; it must bound the
+  // Gershgorin row sums of the hinge's Hessian (finite differences of its forces) on states far
+  // from flat: elements compressed to 0.2 along a yarn, rumpled by up to 3.2 mm on 5 mm.
+  const FabricMesh m = mesh_rectangle({10, 10, {0, 0, 0}, 5, 0, false});
+  const auto hs = hinges_of(m);
+  BendingLaw law;
+  law.warp = BendingCurve::constant(1.0);
+  law.weft = BendingCurve::constant(0.5);
+  std::mt19937 rng(5);
+  double worst = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const double amp = (trial % 4 + 1) * 0.8, squeeze = 0.2 + 0.2 * (trial % 5);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    std::vector<Vec3> x = m.x0;
+    for (auto& p : x) p = Vec3{squeeze * p.x + u(rng), p.y + u(rng), u(rng)};
+    for (const auto& h : hs) {
+      const int nodes[6] = {h.a, h.b, h.n[0], h.n[1], h.n[2], h.n[3]};
+      std::vector<int> un;
+      for (int k : nodes)
+        if (std::find(un.begin(), un.end(), k) == un.end()) un.push_back(k);
+      const int n = 3 * static_cast<int>(un.size());
+      auto forces = [&](const std::vector<Vec3>& xx) {
+        Vec3 f[6];
+        hinge_forces(h, law, xx.data(), f);
+        std::vector<double> out(static_cast<std::size_t>(n), 0.0);
+        for (int q = 0; q < 6; ++q) {
+          const auto i = static_cast<std::size_t>(std::find(un.begin(), un.end(), nodes[q]) - un.begin());
+          out[3 * i] += f[q].x, out[3 * i + 1] += f[q].y, out[3 * i + 2] += f[q].z;
+        }
+        return out;
+      };
+      std::vector<double> row(static_cast<std::size_t>(n), 0.0);
+      for (int j = 0; j < n; ++j) {
+        std::vector<Vec3> xp = x, xm = x;
+        Vec3& a = xp[static_cast<std::size_t>(un[static_cast<std::size_t>(j / 3)])];
+        Vec3& b = xm[static_cast<std::size_t>(un[static_cast<std::size_t>(j / 3)])];
+        (j % 3 == 0 ? a.x : (j % 3 == 1 ? a.y : a.z)) += 1e-6;
+        (j % 3 == 0 ? b.x : (j % 3 == 1 ? b.y : b.z)) -= 1e-6;
+        const auto fp = forces(xp), fm = forces(xm);
+        for (int i = 0; i < n; ++i) row[static_cast<std::size_t>(i)] += std::abs(fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / 2e-6;
+      }
+      const double rmax = *std::max_element(row.begin(), row.end());
+      worst = std::max(worst, rmax / hinge_stiffness_bound(h, law, x.data()));
+    }
+  }
+  EXPECT_LT(worst, 1.0);
+  std::cout << "largest Hessian row sum over the bound: " << worst << "\n";
 }
 
 TEST(WovenBending, BadMomentCurvatureTablesAreBadInput) {
