@@ -169,11 +169,15 @@ double zone_mean(const FabricMesh& m, const std::vector<WovenPointState>& st, ch
 }  // namespace
 
 TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
-  const double W = 60, H = 180, D = H - W;
+  // The specimen of Cao et al. 2008 (115 x 230 mm, H/W = 2, the shipped scene's). On a narrow
+  // 60 x 180 mm strip zone C ran 0.85 deg below the ideal at 38 deg whatever the yarns' stiffness
+  // (0.72 deg at 2e6 N): the narrow strip, not the yarns, was the cause.
+  const double W = 115, H = 230, D = H - W;
   Model model;
   // Inextensible yarns as the ideal kinematics assume: stiff in tension AND compression (a
   // tension-only yarn buckles in zone A, which then shears by -1.2 deg at 38 deg). The run is
-  // slow against the shear mechanism (a 4 times slower pull gives the same angles to 0.01 deg).
+  // slow against the shear mechanism (in half the time the kinetic energy reaches 11 % of the
+  // internal one and zone C wanders by 0.3 deg).
   model.mesh = mesh_rectangle({W, H, {W / 2, H / 2, 0}, 5, 45, false});
   model.material = glass_like(2000, {0.5, 0.0, 1.0});
   using wovenform::common::Outside;
@@ -191,7 +195,7 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
   top.amplitude_mm = D * (std::numbers::sqrt2 * std::cos(0.5 * (0.5 * std::numbers::pi - g40)) - 1) * 1.02;
   model.clamps = {bottom, top};
   SolverSettings s;
-  s.duration_s = 0.5;
+  s.duration_s = 1.0;
   s.output_count = 10;
   s.mass_scaling_dt_s = 1.8e-6;  // the yarns' own step is 0.53 us
   ExplicitSolver solver(model, s);
@@ -208,16 +212,10 @@ TEST(ExplicitSolver, BiasExtensionWithStiffYarnsFollowsTheIdealKinematics) {
     const double ga = zone_mean(model.mesh, rec.elements[i], 'A', W, H, 2.5);
     std::printf("bias extension d = %6.2f mm: ideal %5.2f deg, zone C %5.2f, B %5.2f (ideal %5.2f), A %5.2f\n", d,
                 ideal * deg, gc * deg, gb * deg, 0.5 * ideal * deg, ga * deg);
-    // Zone C's mean runs below the ideal and zone B above half of it, by at most 0.85 and 0.52
-    // deg (at 38 deg; Dec 2026). Not the yarns' extension: at 2e3 N per unit strain the deficit
-    // was 1.16 deg, at 2e5 N 0.85, at 2e6 N 0.72. Not the rate (a 4 times slower pull: the
-    // same), nor the element (all triangles: 0.78 deg); 2.5 mm elements: 0.65 deg. Zone C is
-    // not uniform: its centre shears least (36.2 deg over the elements 12.5 mm inside it).
-    EXPECT_LT(std::abs(gc - ideal) * deg, 1.0) << "zone C at d = " << d << " mm";
-    EXPECT_LT(gc, ideal) << "zone C at d = " << d << " mm";
-    if (ideal > 5 / deg) {
-      EXPECT_LT(std::abs(gb - 0.5 * ideal) * deg, 0.75) << "zone B at d = " << d << " mm";
-    }
+    // Every zone within 0.5 deg of the ideal three-zone kinematics (measured: 0.02 deg at most,
+    // 2026-12-25).
+    EXPECT_LT(std::abs(gc - ideal) * deg, 0.5) << "zone C at d = " << d << " mm";
+    EXPECT_LT(std::abs(gb - 0.5 * ideal) * deg, 0.5) << "zone B at d = " << d << " mm";
     EXPECT_LT(std::abs(ga) * deg, 0.5) << "zone A at d = " << d << " mm";
     ++checked;
   }
